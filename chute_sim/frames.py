@@ -34,7 +34,7 @@ from chute_sim.core import rotation as _rot
 __all__ = [
     "quat_to_dcm", "quat_mul", "quat_normalize", "quat_from_euler", "euler_from_quat",
     "rotate", "rotate_inv", "cross", "dot", "e_to_map", "quat_e_to_map",
-    "cone_angle", "euler_from_dcm_array",
+    "cone_angle", "euler_series", "euler_from_dcm_array",
 ]
 
 
@@ -91,6 +91,15 @@ def euler_from_quat(q):
     From [B] = R^T: theta = -asin(B13), psi = atan2(B12, B11), phi = atan2(B23, B33).
     """
     return _rot.euler_from_quat(float(q[0]), float(q[1]), float(q[2]), float(q[3]))
+
+
+def euler_series(Q) -> np.ndarray:
+    """The report's Euler angles (phi, theta, psi), radians, of each quaternion row of
+    Q (n, 4), as (n, 3): :func:`euler_from_quat` row by row, in one compiled call."""
+    Q = np.ascontiguousarray(Q, dtype=float)
+    out = np.empty((Q.shape[0], 3))
+    _rot.euler_series(Q, out)
+    return out
 
 
 def cone_angle(q) -> float:

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from chute_sim.dynamics import RIGID
-from chute_sim.frames import cone_angle, e_to_map, euler_from_quat
+from chute_sim.frames import cone_angle, e_to_map, euler_series
 
 __all__ = ["Key", "SUMMARY", "summarize", "linearization_digest", "ordered", "undocumented"]
 
@@ -272,9 +272,7 @@ def summarize(scenario, sim, records, wall_time_s: float) -> dict:
     """
     X = np.array(records.x)
     t = np.array(records.t)
-    eul1 = np.array([euler_from_quat(x[3:7]) for x in X])
-    eul3 = np.array([euler_from_quat(x[16:20]) for x in X])
-    th1, th3 = np.degrees(eul1[:, 1]), np.degrees(eul3[:, 1])
+    th1, th3 = np.degrees(euler_series(X[:, 3:7])[:, 1]), np.degrees(euler_series(X[:, 16:20])[:, 1])
 
     def overshoot(series, initial_rad):
         init = _deg(initial_rad)

@@ -60,7 +60,7 @@ def compile_all(progress=None) -> float:
     import numpy as np
 
     from chute_analysis.stability.linearize import jacobian
-    from chute_sim.frames import e_to_map
+    from chute_sim.frames import e_to_map, euler_series
     from chute_sim.recording import BatchRecorder
     from chute_sim.simulate import Simulation, run
     say = progress or (lambda text: None)
@@ -73,6 +73,7 @@ def compile_all(progress=None) -> float:
                 sim, records, _ = run(scenario, on_chunk=recorder.on_chunk)
             finally:
                 recorder.close()
+            euler_series(np.asarray(records.x)[:, 3:7])      # the summary's attitude history
             say(f"node steps {label}")
             node = Simulation(scenario)
             for k in range(4):

@@ -35,6 +35,8 @@ from chute_analysis.stability.ripple import REFERENCES, RIPPLE_FILTERED, lineari
 
 __all__ = ["History", "requested_times", "eigen_history", "history_from_records"]
 
+_ENU_TO_E = np.array([1.0, -1.0, -1.0, 1.0, -1.0, -1.0])     # e_to_map of (w1, w3), by rows
+
 
 @dataclass
 class History:
@@ -57,21 +59,24 @@ class History:
     unavailable_s: list = field(default_factory=list)
     not_meaningful: list = field(default_factory=list)
 
-    def add(self, model, t: float, x, air, perturbation: str) -> None:
+    def add(self, model, t: float, x, air, perturbation: str, detail: bool = True) -> None:
         """Linearize at (t, x) with held air (E) and append the table; a time where that
-        is not meaningful goes to ``not_meaningful`` with the reason."""
+        is not meaningful goes to ``not_meaningful`` with the reason. ``detail=False``:
+        without error estimates (see :meth:`~chute_analysis.stability.linearize.Linearization.modes`)."""
         frozen, why = frozen_point(model, t)
         if frozen is None:
             self.not_meaningful.append((float(t), why))
             return
-        self.tables.append(jacobian(frozen, t, x, air, perturbation=perturbation).modes())
+        self.tables.append(jacobian(frozen, t, x, air, perturbation=perturbation).modes(detail))
         self.states.append(np.array(x, dtype=float))
 
-    def add_filtered(self, model, samples, t: float, x, air, perturbation: str) -> None:
+    def add_filtered(self, model, samples, t: float, x, air, perturbation: str,
+                     detail: bool = True) -> None:
         """Linearize about the ripple-filtered reference at t; ``(x, air)`` is the
-        instantaneous state there, ``samples`` = (times, states, air (n, 6)) around it."""
+        instantaneous state there, ``samples`` = (times, states, air (n, 6)) around it;
+        ``detail`` as :func:`~chute_analysis.stability.ripple.linearize_filtered`'s."""
         self.tables.append(linearize_filtered(model, *samples, t, x, air,
-                                              perturbation=perturbation))
+                                              perturbation=perturbation, detail=detail))
         self.states.append(np.array(x, dtype=float))
 
     def times(self) -> np.ndarray:
@@ -172,14 +177,17 @@ def eigen_history(scenario, *, every_s=None, times_s=None, perturbation=None,
 
 
 def history_from_records(model, records, *, every_s=None, times_s=(), perturbation="scaled",
-                         tol_s: float = 1e-6, reference: str = RIPPLE_FILTERED) -> History:
+                         tol_s: float = 1e-6, reference: str = RIPPLE_FILTERED,
+                         detail: bool = True) -> History:
     """Linearize at the requested times from the records of :func:`~chute_sim.simulate.run`.
 
     ``model``: the Model, or a function t -> the Model in force (a recovery sequence:
     :func:`chute_sim.staging.model_in_force`). ``every_s`` runs up to the last record. A requested time is served by the record
     within ``tol_s`` of it (state and held air of that output time); times without one
     are returned in ``unavailable_s``. ``reference`` as in :func:`eigen_history` (the
-    filtered reference is fitted to the records around each time).
+    filtered reference is fitted to the records around each time). ``detail=False``
+    (a study's margins): tables without error estimates, ripple amplitudes and
+    ``frozen_sigma`` (:func:`~chute_analysis.stability.ripple.linearize_filtered`).
     """
     _check_reference(reference)
     t = np.asarray(records.t, dtype=float)
@@ -187,8 +195,9 @@ def history_from_records(model, records, *, every_s=None, times_s=(), perturbati
     hist = History()
     samples = None
     if reference == RIPPLE_FILTERED and len(t):
-        air = np.array([np.concatenate([e_to_map(a1), e_to_map(a3)])
-                        for a1, a3 in zip(records.air1_enu, records.air3_enu)])
+        # the held air in E (e_to_map is its own inverse: y and z change sign), (n, 6)
+        air = np.hstack([np.asarray(records.air1_enu, dtype=float),
+                         np.asarray(records.air3_enu, dtype=float)]) * _ENU_TO_E
         samples = (t, np.asarray(records.x, dtype=float), air)
     for target in todo:
         k = int(np.searchsorted(t, target))
@@ -201,11 +210,13 @@ def history_from_records(model, records, *, every_s=None, times_s=(), perturbati
         if callable(model) and not hasattr(model, "arrays"):
             # a recovery sequence: the stage's model, frozen, about the state itself (the
             # stages change the model inside a ripple filter's window)
-            hist.add(model(float(t[best])), float(t[best]), records.x[best], air, perturbation)
+            hist.add(model(float(t[best])), float(t[best]), records.x[best], air, perturbation,
+                     detail)
         elif samples is None:
-            hist.add(model, float(t[best]), records.x[best], air, perturbation)
+            hist.add(model, float(t[best]), records.x[best], air, perturbation, detail)
         else:
-            hist.add_filtered(model, samples, float(t[best]), records.x[best], air, perturbation)
+            hist.add_filtered(model, samples, float(t[best]), records.x[best], air,
+                              perturbation, detail)
     return hist
 
 

@@ -371,9 +371,12 @@ class Linearization:
         S = None if self.symmetry is None else self.symmetry[0]
         return _modes.eigen(self.A, S)[:3]
 
-    def modes(self, **options) -> "_modes.ModeTable":
+    def modes(self, estimates: bool = True, **options) -> "_modes.ModeTable":
         """The mode table: eigenvalues, participation, names, error estimates.
 
+        ``estimates=False`` leaves out the eigenvalue error estimates (the eigenvalues of
+        A_delta and A_2delta): every mode is then ``resolved`` and its ``stable`` is the
+        sign of sigma; eigenvalues, names and structural flags are the same.
         ``options`` go to :func:`chute_analysis.stability.modes.analyze` (tolerances).
         """
         plane = None
@@ -384,7 +387,7 @@ class Linearization:
         return _modes.analyze(
             self.A, t=self.t, groups=self.chart.groups, symmetry=S,
             symmetry_groups=SYMMETRY_GROUPS,
-            perturbed=(self.A_delta, self.A_2delta), plane=plane,
+            perturbed=(self.A_delta, self.A_2delta) if estimates else None, plane=plane,
             perturbation=self.perturbation, **options)
 
 

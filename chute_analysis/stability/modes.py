@@ -57,6 +57,58 @@ PLANAR_GROUPS = ("drift", "canopy swing", "payload pitch/yaw", "riser")
 PENDULUM_DRIFT_SHARE = 0.25
 
 
+_GEEV = {}          # (n, vectors) -> (geev, lwork): the LAPACK routine and its workspace
+
+
+def _geev(a, vectors: bool = True):
+    """Eigenvalues (and left, right vectors) of the real square ``a``: the LAPACK dgeev
+    call of ``scipy.linalg.eig(a, left=vectors, right=vectors)``, with the same routine,
+    workspace and complex-vector assembly, so the same numbers to the last bit, without
+    its per-call checks and workspace query (about 0.2 ms of a 22 x 22 mode table's
+    0.5 ms). Returns w, or (w, vl, vr)."""
+    a = np.asarray(a, dtype=float)
+    if not np.isfinite(a).all():
+        raise ValueError("array must not contain infs or NaNs")
+    n = a.shape[0]
+    got = _GEEV.get((n, vectors))
+    if got is None:
+        geev, geev_lwork = scipy.linalg.get_lapack_funcs(("geev", "geev_lwork"), (a,))
+        lwork = scipy.linalg.lapack._compute_lwork(geev_lwork, n, compute_vl=vectors,
+                                                   compute_vr=vectors)
+        got = _GEEV[(n, vectors)] = (geev, lwork)
+    geev, lwork = got
+    wr, wi, vl, vr, info = geev(a, lwork=lwork, compute_vl=vectors, compute_vr=vectors,
+                                overwrite_a=False)
+    if info != 0:
+        raise scipy.linalg.LinAlgError(f"eig algorithm (geev) did not converge (info {info})")
+    w = wr + _I * wi
+    if not vectors:
+        return w
+    if not np.all(w.imag == 0.0):
+        vl, vr = _complex_vectors(w, vl), _complex_vectors(w, vr)
+    return w, vl, vr
+
+
+_I = np.array(1j, dtype="F")
+
+
+def _complex_vectors(w, vin):
+    """dgeev's real-packed vectors of the conjugate pairs as complex columns (as
+    scipy.linalg.eig assembles them)."""
+    v = np.array(vin, dtype=w.dtype.char)
+    m = w.imag > 0
+    m[:-1] |= w.imag[1:] < 0
+    i = np.flatnonzero(m)              # first columns of the pairs
+    if np.any(np.diff(i) == 1):        # overlapping flags: scipy's order matters
+        for k in i:
+            v.imag[:, k] = vin[:, k + 1]
+            np.conj(v[:, k], v[:, k + 1])
+        return v
+    v.imag[:, i] = vin[:, i + 1]
+    v[:, i + 1] = np.conj(v[:, i])
+    return v
+
+
 def _blocks(S):
     """Orthonormal bases of the +1 and -1 spaces of the involution S."""
     val, vec = np.linalg.eigh(0.5 * (S + S.T))
@@ -77,14 +129,14 @@ def eigen(A, S=None, blocks=None):
     """
     A = np.asarray(A, dtype=float)
     if S is None:
-        w, vl, vr = scipy.linalg.eig(A, left=True, right=True)
+        w, vl, vr = _geev(A)
         return w, vr, vl, [None] * len(w), 0.0
     qp, qm = blocks or _blocks(S)
     ws, vrs, vls, labels = [], [], [], []
     for q, label in ((qp, IN_PLANE), (qm, OUT_OF_PLANE)):
         if q.shape[1] == 0:
             continue
-        w, vl, vr = scipy.linalg.eig(q.T @ A @ q, left=True, right=True)
+        w, vl, vr = _geev(q.T @ A @ q)
         ws.append(w)
         vrs.append(q @ vr)
         vls.append(q @ vl)
@@ -98,12 +150,12 @@ def eigen(A, S=None, blocks=None):
 def _eigvals(A, blocks):
     """Eigenvalues with the same block split as :func:`eigen`, and their labels."""
     if blocks is None:
-        w = scipy.linalg.eigvals(A)
+        w = _geev(A, vectors=False)
         return w, [None] * len(w)
     out, labels = [], []
     for q, label in zip(blocks, (IN_PLANE, OUT_OF_PLANE)):
         if q.shape[1]:
-            out.append(scipy.linalg.eigvals(q.T @ A @ q))
+            out.append(_geev(q.T @ A @ q, vectors=False))
             labels += [label] * q.shape[1]
     return np.concatenate(out), labels
 

@@ -131,16 +131,18 @@ def _ripple_amplitude(chart, X_window, t_window, t0, omega) -> float:
 
 
 def linearize_filtered(model, t, X, air, t0: float, x0, air0, *, perturbation="scaled",
-                       inst=None):
+                       inst=None, detail: bool = True):
     """The mode table about the ripple-filtered reference at t0.
 
     ``(x0, air0)`` is the instantaneous state and held air at t0 (for the ripple's first
     frequency estimate and the modes' ``frozen_sigma``); ``t, X, air`` the samples around
     it (see :func:`filtered_reference`); ``inst`` the instantaneous table if already
-    computed. Returns a ModeTable with ``reference`` set.
+    computed. ``detail=False`` (a study's margins): no eigenvalue error estimates, no
+    ripple amplitude, no ``frozen_sigma``; the reference, eigenvalues, names and
+    structural flags are the same. Returns a ModeTable with ``reference`` set.
     """
     if inst is None:
-        inst = jacobian(model, t0, x0, air0, perturbation=perturbation).modes()
+        inst = jacobian(model, t0, x0, air0, perturbation=perturbation).modes(detail)
     fast = ripple_mode(inst)
     if fast is None:
         inst.reference_note = {"fallback": "no riser pair to filter"}
@@ -155,16 +157,17 @@ def linearize_filtered(model, t, X, air, t0: float, x0, air0, *, perturbation="s
         xr, air_r, note = ref
         xr = model.project(np.asarray(xr, dtype=float))
         lin = jacobian(model, t0, xr, air_r, perturbation=perturbation)
-        table = lin.modes()
+        table = lin.modes(detail)
         new = ripple_mode(table)
         if new is None or abs(new.omega - omega) <= REFINE_REL * omega:
             break
         omega = new.omega
-    sel = _window(np.asarray(t, dtype=float), t0, 2.0 * math.pi / omega)
-    note["ripple_amplitude_rad"] = _ripple_amplitude(
-        lin.chart, np.asarray(X)[sel], np.asarray(t)[sel], t0, omega)
     table.reference, table.reference_note = RIPPLE_FILTERED, note
-    _attach_frozen(table, inst)
+    if detail:
+        sel = _window(np.asarray(t, dtype=float), t0, 2.0 * math.pi / omega)
+        note["ripple_amplitude_rad"] = _ripple_amplitude(
+            lin.chart, np.asarray(X)[sel], np.asarray(t)[sel], t0, omega)
+        _attach_frozen(table, inst)
     return table
 
 

@@ -118,7 +118,8 @@ def run_case(case: Case, overrides: dict, *, margins: bool = False, every_s=None
         row.update(run_metrics(summary, records))
         row["system_mass_kg"] = system_mass_kg(scenario)
         if margins:
-            values, tables = stability_margins(scenario, sim, records, every_s, times_s)
+            values, tables = stability_margins(scenario, sim, records, every_s, times_s,
+                                               detail=keep_tables)
             row.update(values)
             if keep_tables:
                 row["_tables"] = tables

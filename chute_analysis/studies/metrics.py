@@ -155,10 +155,14 @@ def history_margins(tables) -> dict:
     return {k: (float(v) if np.isfinite(v) else NAN) for k, v in best.items()}
 
 
-def stability_margins(scenario, sim, records, every_s=None, times_s=None) -> tuple:
+def stability_margins(scenario, sim, records, every_s=None, times_s=None, *,
+                      detail: bool = False) -> tuple:
     """(margins dict, mode tables) of a finished run at the analysis times.
 
     ``every_s`` / ``times_s``: the schedule; both None: the scenario's ``analysis``.
+    ``detail``: tables with error estimates, ripple amplitudes and ``frozen_sigma``, as
+    ``chute linearize`` writes them; the margins are the same without (they read the
+    eigenvalues, names and structural flags only) and cost about half as much.
     The quasi-static ``chuter`` riser has no frozen-point Jacobian: NaN margins, no tables.
     """
     from chute_sim.dynamics import Model
@@ -170,5 +174,6 @@ def stability_margins(scenario, sim, records, every_s=None, times_s=None) -> tup
     if sim.model.kind not in ("rigid", "dynamic") or (every_s is None and not times_s):
         return {k: NAN for k, _, _ in MARGINS}, []
     hist = history_from_records(Model(scenario.model), records, every_s=every_s,
-                                times_s=tuple(times_s or ()), perturbation=an.perturbation)
+                                times_s=tuple(times_s or ()), perturbation=an.perturbation,
+                                detail=detail)
     return history_margins(hist.tables), hist.tables

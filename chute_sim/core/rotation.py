@@ -111,3 +111,12 @@ def euler_from_quat(w, x, y, z):
     R = dcm(w, x, y, z)
     theta = -math.asin(max(-1.0, min(1.0, R[6])))
     return math.atan2(R[7], R[8]), theta, math.atan2(R[3], R[0])
+
+
+@jit
+def euler_series(Q, out):
+    """:func:`euler_from_quat` of each row of Q (n, 4: w, x, y, z) into out (n, 3: phi,
+    theta, psi), rad: a run's attitude history in one call."""
+    for i in range(Q.shape[0]):
+        phi, theta, psi = euler_from_quat(Q[i, 0], Q[i, 1], Q[i, 2], Q[i, 3])
+        out[i, 0], out[i, 1], out[i, 2] = phi, theta, psi
