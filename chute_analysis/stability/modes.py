@@ -40,6 +40,7 @@ descent every lateral mode is double), and labels them.
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -353,6 +354,15 @@ class ModeTable:
         return "\n".join(lines)
 
 
+@functools.lru_cache(maxsize=16)
+def _group_matrix(groups: tuple) -> tuple:
+    """(group names in first-seen order, membership matrix [group, coordinate] of 0/1)."""
+    names = sorted(set(groups), key=groups.index)
+    member = np.array([[g == h for h in groups] for g in names], dtype=float)
+    member.flags.writeable = False
+    return names, member
+
+
 def analyze(A, *, t: float = 0.0, groups=None, symmetry=None, perturbed=None, plane=None,
             perturbation=None, parameter=None, symmetry_groups=(), zero_tol: float = 1e-6,
             near_zero_tol: float = 1e-3) -> ModeTable:
@@ -381,19 +391,23 @@ def analyze(A, *, t: float = 0.0, groups=None, symmetry=None, perturbed=None, pl
         w2, l2 = _eigvals(perturbed[1], blocks)
         err = np.abs(_match(w, labels, w1, l1) - _match(w, labels, w2, l2)) / 3.0
     radius = float(np.max(np.abs(w))) if n else 0.0
-    names = sorted(set(groups), key=groups.index)
-    member = np.array([[g == h for h in groups] for g in names], dtype=float)
+    names, member = _group_matrix(groups)
     P = np.abs(np.conj(vl) * vr)                    # P[k, i] = |psi_ik phi_ki|
     total = P.sum(axis=0)
     P = np.where(total > 0.0, P / np.where(total > 0.0, total, 1.0), 1.0 / n)
-    shares = (member @ P).T.tolist()                # [mode][group]
+    shares = (member @ P).T                         # [mode][group]
+    # each mode's groups, largest share first (a stable sort: ties in group order)
+    ranks = np.argsort(-shares, axis=1, kind="stable").tolist()
+    shares = shares.tolist()
+    mags = np.abs(w).tolist()
     modes = []
-    for i, lam in enumerate(w):
+    for i, lam in enumerate(w.tolist()):
         if lam.imag < 0.0:
             continue
-        share = dict(sorted(zip(names, shares[i]), key=lambda kv: -kv[1]))
-        top = next(iter(share))
-        mag = abs(lam)
+        row = shares[i]
+        share = {names[j]: row[j] for j in ranks[i]}
+        top = names[ranks[i][0]]
+        mag = mags[i]
         e_i = None if err is None else float(err[i])
         near_zero = mag <= near_zero_tol * radius
         structural = mag <= zero_tol * radius or (near_zero and top in symmetry_groups)
