@@ -101,6 +101,40 @@ def test_a_worst_run_rerun_with_its_bag_reproduces_its_row(reference):
     assert summary["max_riser_tension_N"] == t["max_riser_tension_N"][worst]
 
 
+def _margins_of(linearization_json: Path) -> dict:
+    """The four margins of chute linearize's tables (linearization.json), by the rule the
+    study's margins follow (chute_analysis.studies.metrics.history_margins)."""
+    from types import SimpleNamespace
+
+    from chute_analysis.studies.metrics import history_margins
+    entries = json.loads(linearization_json.read_text())["linearization"]
+    tables = [SimpleNamespace(modes=[SimpleNamespace(
+        name=m["name"], sigma=m["sigma"], natural_frequency=m["natural_frequency_rad_s"],
+        structural=m["structural"]) for m in e["modes"]]) for e in entries]
+    return history_margins(tables), {e["reference"] for e in entries}
+
+
+def test_the_margin_columns_are_chute_linearize_of_the_run(reference, tmp_path):
+    """A run's stability margins in the table are those of ``chute linearize`` on its
+    re-run bag at the study's analysis times (the dispersion file's ``stability``
+    schedule), about the same ripple-filtered references. Nothing is calibrated here:
+    both sides linearize the same recorded states. Tolerance 1e-9 relative: the bag
+    holds the states to the last bit and the times as integer nanoseconds, so the
+    ripple fits could see times that differ by < 1e-9 s (measured: equal to the last bit)."""
+    t = table(reference).to_pydict()
+    worst = max(range(RUNS), key=lambda i: t["max_riser_tension_N"][i])
+    folder = reference / "worst" / f"run-{t['run'][worst]:06d}"
+    every = yaml.safe_load(DISPERSIONS.read_text())["stability"]["every_s"]
+    out = tmp_path / "linearization.json"
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+        assert main(["linearize", str(folder), "--every", str(every), "--out", str(out)]) == 0
+    margins, references = _margins_of(out)
+    assert "ripple-filtered" in references
+    for key in ("stability_margin_per_s", "long_period_margin_per_s", "payload_margin_per_s",
+                "riser_margin_per_s"):
+        assert margins[key] == pytest.approx(t[key][worst], rel=1e-9, abs=1e-15), key
+
+
 def test_one_worker_gives_the_table_of_two(reference, short_case, tmp_path):
     code, err = montecarlo(short_case, tmp_path / "mc", "--workers", "1")
     assert code == 0, err

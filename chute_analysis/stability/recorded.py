@@ -74,7 +74,11 @@ def linearize_recorded(path, every_s=None, times_s=None, perturbation=None,
     an = scenario.analysis
     if every_s is None and times_s is None:
         every_s, times_s = an.every_s, an.times_s
-    hist = history_from_records(records.models, records, every_s=every_s,
+    # a staged run: the stage in force at each time, about the state itself; otherwise
+    # the one Model, so the reference asked for (the filtered one by default) is used
+    model = records.models if getattr(scenario, "sequence", None) is not None \
+        else records.models(0.0)
+    hist = history_from_records(model, records, every_s=every_s,
                                 times_s=tuple(times_s or ()),
                                 perturbation=perturbation or an.perturbation,
                                 reference=reference)
