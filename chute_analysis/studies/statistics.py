@@ -19,7 +19,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import stats as _st
 
 __all__ = ["QUANTILES", "CONFIDENCE", "runs_needed", "upper_rank", "lower_rank",
            "describe", "running_mean", "running_quantile"]
@@ -45,8 +44,9 @@ def upper_rank(n: int, p: float, confidence: float = CONFIDENCE) -> int | None:
     """1-based rank k of the one-sided upper bound X(k) of the p-quantile, or None."""
     if n < 1:
         return None
-    k = np.arange(1, n + 1)
-    ok = np.flatnonzero(_st.binom.cdf(k - 1, n, p) >= confidence)
+    from scipy.stats import binom      # here: scipy.stats takes ~1 s to import, and a
+    k = np.arange(1, n + 1)            # study's workers import this module, never this
+    ok = np.flatnonzero(binom.cdf(k - 1, n, p) >= confidence)
     return int(k[ok[0]]) if ok.size else None
 
 
@@ -54,8 +54,9 @@ def lower_rank(n: int, p: float, confidence: float = CONFIDENCE) -> int | None:
     """1-based rank k of the one-sided lower bound X(k) of the p-quantile, or None."""
     if n < 1:
         return None
+    from scipy.stats import binom
     k = np.arange(1, n + 1)
-    ok = np.flatnonzero(_st.binom.sf(k - 1, n, p) >= confidence)
+    ok = np.flatnonzero(binom.sf(k - 1, n, p) >= confidence)
     return int(k[ok[-1]]) if ok.size else None
 
 
