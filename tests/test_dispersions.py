@@ -17,7 +17,7 @@ from chute_common.errors import ConfigError
 from chute_analysis.app.cli import main
 from chute_analysis.studies.case_runs import Case
 from chute_analysis.studies.dispersions import load_dispersions, parse_dispersions, run_seed
-from chute_analysis.studies.montecarlo import check_extremes
+from chute_analysis.studies.dispersions import check_extremes
 
 from conftest import CONFIG
 

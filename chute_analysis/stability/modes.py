@@ -65,9 +65,9 @@ def _geev(a, vectors: bool = True):
     """Eigenvalues (and left, right vectors) of the real square ``a``: the LAPACK dgeev
     call of ``scipy.linalg.eig(a, left=vectors, right=vectors)``, with the same routine,
     workspace and complex-vector assembly, so the same numbers to the last bit, without
-    its per-call checks and workspace query (about 0.2 ms of a 22 x 22 mode table's
-    0.5 ms). Returns w, or (w, vl, vr)."""
-    a = np.asarray(a, dtype=float)
+    its per-call checks, workspace query and input copy by f2py (together ~0.3 ms of a
+    22 x 22 mode table's ~0.6 ms here). Returns w, or (w, vl, vr)."""
+    a = np.array(a, dtype=float, order="F")          # LAPACK's own copy, overwritten
     if not np.isfinite(a).all():
         raise ValueError("array must not contain infs or NaNs")
     n = a.shape[0]
@@ -79,35 +79,30 @@ def _geev(a, vectors: bool = True):
         got = _GEEV[(n, vectors)] = (geev, lwork)
     geev, lwork = got
     wr, wi, vl, vr, info = geev(a, lwork=lwork, compute_vl=vectors, compute_vr=vectors,
-                                overwrite_a=False)
+                                overwrite_a=True)
     if info != 0:
         raise scipy.linalg.LinAlgError(f"eig algorithm (geev) did not converge (info {info})")
     w = wr + _I * wi
     if not vectors:
         return w
-    if not np.all(w.imag == 0.0):
-        vl, vr = _complex_vectors(w, vl), _complex_vectors(w, vr)
-    return w, vl, vr
+    pos, neg = (wi > 0.0).tolist(), (wi < 0.0).tolist()
+    if not (any(pos) or any(neg)):
+        return w, vl, vr
+    # dgeev packs a conjugate pair (k, k + 1) as the real and imaginary parts in columns
+    # k and k + 1; scipy.linalg.eig's assembly, column by column in its order
+    firsts = [k for k in range(n) if pos[k] or (k + 1 < n and neg[k + 1])]
+    out = []
+    for vin in (vl, vr):
+        v = vin.astype(np.complex128)
+        vi = v.imag
+        for k in firsts:
+            vi[:, k] = vin[:, k + 1]
+            np.conj(v[:, k], v[:, k + 1])
+        out.append(v)
+    return w, out[0], out[1]
 
 
 _I = np.array(1j, dtype="F")
-
-
-def _complex_vectors(w, vin):
-    """dgeev's real-packed vectors of the conjugate pairs as complex columns (as
-    scipy.linalg.eig assembles them)."""
-    v = np.array(vin, dtype=w.dtype.char)
-    m = w.imag > 0
-    m[:-1] |= w.imag[1:] < 0
-    i = np.flatnonzero(m)              # first columns of the pairs
-    if np.any(np.diff(i) == 1):        # overlapping flags: scipy's order matters
-        for k in i:
-            v.imag[:, k] = vin[:, k + 1]
-            np.conj(v[:, k], v[:, k + 1])
-        return v
-    v.imag[:, i] = vin[:, i + 1]
-    v[:, i + 1] = np.conj(v[:, i])
-    return v
 
 
 def _blocks(S):

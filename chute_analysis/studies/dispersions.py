@@ -57,7 +57,7 @@ from chute_common.errors import MISSING, ConfigError
 from chute_common.scenario_file import Section, load_yaml
 
 __all__ = ["Distribution", "Dispersions", "load_dispersions", "parse_dispersions",
-           "run_seed", "get_dotted", "DISTRIBUTIONS", "STREAM_SEED_LIMIT"]
+           "run_seed", "get_dotted", "check_extremes", "DISTRIBUTIONS", "STREAM_SEED_LIMIT"]
 
 DISTRIBUTIONS = ("normal", "truncated_normal", "uniform", "lognormal", "triangular", "choice")
 # stream seeds are odd integers below 2^31: valid for both gust generators (RANDU needs
@@ -361,3 +361,19 @@ def _entry(sec: Section, key: str, nominal) -> Distribution:
     if kind == "lognormal" and not p["median"] > 0.0:
         raise sec.error("median", p["median"], "must be > 0 (the nominal is not)")
     return dist
+
+
+def check_extremes(dispersions: Dispersions, case) -> None:
+    """Each bounded entry at its low and its high value (the others nominal) must make
+    a valid scenario of ``case`` (a :class:`~chute_analysis.studies.case_runs.Case`);
+    otherwise a ConfigError on the dispersion file."""
+    for e in dispersions.entries:
+        b = e.bounds()
+        if b is None:
+            continue
+        for v in b:
+            try:
+                case.scenario({e.key: v})
+            except ConfigError as exc:
+                raise ConfigError(dispersions.source, f"dispersions[{e.key}]", v,
+                                  f"reaches a value the scenario refuses: {exc}") from None

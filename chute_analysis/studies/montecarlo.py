@@ -23,7 +23,9 @@ from chute_common.errors import ConfigError, UserError
 
 from chute_analysis.studies.case_runs import (CRASHED, OK, STATUSES, Case, one_line, run_case,
                                               with_overrides)
-from chute_analysis.studies.dispersions import Dispersions, get_dotted, load_dispersions, run_seed
+from chute_analysis.studies.dispersions import (Dispersions, check_extremes, get_dotted,
+                                                load_dispersions, run_seed)
+from chute_analysis.studies.folder import open_study_folder
 from chute_analysis.studies.footprint import containment_radii, ellipses, footprint_geojson
 from chute_analysis.studies.metrics import MARGINS, RUN_METRICS
 from chute_analysis.studies.runner import RunStats, run_tasks
@@ -32,7 +34,7 @@ from chute_analysis.studies.table import ResultTable
 
 __all__ = ["DispersedPlan", "NominalPlan", "MonteCarloStudy", "prepare", "execute",
            "table_statistics", "run_columns", "METRIC_COLUMNS", "StudyFailed",
-           "write_json", "check_extremes", "fingerprint"]
+           "write_json", "fingerprint"]
 
 # per-run metric columns, after the drawn inputs
 METRIC_COLUMNS = (["impact_east_m", "impact_north_m"] + [m for m, _, _ in RUN_METRICS]
@@ -214,21 +216,6 @@ class NominalPlan:
         return {"point": int(point), "status": CRASHED, "message": one_line(message)}
 
 
-def check_extremes(dispersions: Dispersions, case: Case) -> None:
-    """Each bounded entry at its low and its high value (the others nominal) must make
-    a valid scenario; otherwise a ConfigError on the dispersion file."""
-    for e in dispersions.entries:
-        b = e.bounds()
-        if b is None:
-            continue
-        for v in b:
-            try:
-                case.scenario({e.key: v})
-            except ConfigError as exc:
-                raise ConfigError(dispersions.source, f"dispersions[{e.key}]", v,
-                                  f"reaches a value the scenario refuses: {exc}") from None
-
-
 @dataclass
 class MonteCarloStudy:
     """What :func:`prepare` found: the plan's parts, the folder, what is left to run."""
@@ -287,21 +274,10 @@ def prepare(case_path, dispersions_path, *, runs: int, seed: int, out, resume: b
             "origin_deg": [float(origin[0]), float(origin[1])],
             "heading_of_x_deg": float(site.heading_of_x_deg),
             "dispersions_detail": clean(disp.to_dict())}
-    study_file = out / "study.json"
-    if out.exists() and not out.is_dir():
-        raise UserError(f"--out {out}: exists and is not a folder")
-    if study_file.exists():
-        old = json.loads(study_file.read_text())
-        if not resume:
-            raise UserError(f"--out {out}: holds a study already (use --resume to complete "
-                            "or extend it, or choose another folder)")
-        for k in ("kind", "case_sha256", "dispersions_sha256", "seed"):
-            if old.get(k) != meta[k]:
-                raise UserError(f"--resume {out}: its study has a different {k} "
-                                f"({old.get(k)!r} there, {meta[k]!r} now)")
+    old = open_study_folder(out, meta, resume=resume, what="study",
+                            same=("kind", "case_sha256", "dispersions_sha256", "seed"))
+    if old is not None:
         meta = {**old, **meta}
-    elif out.exists() and any(out.iterdir()) and not resume:
-        raise UserError(f"--out {out}: not empty (choose a new folder)")
     meta["runs"] = runs
     table = ResultTable(out, run_columns(disp), key=("run",),
                         int_columns=["seed"] + [k for k, _ in disp.streams])

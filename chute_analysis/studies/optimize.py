@@ -39,7 +39,6 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import math
 import os
 from dataclasses import dataclass, field
@@ -54,8 +53,9 @@ from chute_analysis.studies.design_metrics import (Constraint, Metric, check_met
                                                    evaluate_metric, parse_constraint,
                                                    parse_metric)
 from chute_analysis.studies.designs import DesignPlan, split_rows
-from chute_analysis.studies.dispersions import get_dotted, load_dispersions
-from chute_analysis.studies.montecarlo import check_extremes, clean, fingerprint, write_json
+from chute_analysis.studies.dispersions import get_dotted
+from chute_analysis.studies.folder import open_study_folder, optional_dispersions
+from chute_analysis.studies.montecarlo import clean, fingerprint, write_json
 from chute_analysis.studies.parameters import check_parameter, check_value, design_overrides
 from chute_analysis.studies.runner import RunStats, run_tasks
 
@@ -158,21 +158,12 @@ def prepare(case_path, vary, minimize, subject_to=(), *, robust=None, dispersion
                          ("--local-evals", local_evals, 0)):
         if isinstance(v, bool) or not isinstance(v, int) or v < low:
             raise UserError(f"{name} = {v!r} (must be an integer >= {low})")
-    disp = None
     if robust is not None:
         if not 0.0 < robust < 1.0:
             raise UserError(f"--robust = {robust!r} (a quantile: 0 < Q < 1, e.g. 0.99)")
         if dispersions_path is None or runs is None:
             raise UserError("--robust Q needs --dispersions FILE and --runs N")
-    if dispersions_path is not None:
-        if runs is None or runs < 1:
-            raise UserError("--dispersions needs --runs N (N >= 1)")
-        if not Path(dispersions_path).is_file():
-            raise UserError(f"--dispersions {dispersions_path}: no such file")
-        disp = load_dispersions(dispersions_path, case.data, case.source)
-        check_extremes(disp, case)
-    elif runs is not None:
-        raise UserError("--runs needs --dispersions FILE")
+    disp = optional_dispersions(dispersions_path, runs, case)
     objective = parse_metric(minimize, "--minimize").robust(robust, "min")
     constraints = []
     for text in subject_to:
@@ -467,19 +458,7 @@ def result_document(problem: Problem, outcome: Outcome, verification=None) -> di
 
 def check_resume(out: Path, problem: Problem, resume: bool) -> None:
     """Refuse to mix problems in one folder."""
-    study = out / "study.json"
-    if out.exists() and not out.is_dir():
-        raise UserError(f"--out {out}: exists and is not a folder")
-    if study.exists():
-        old = json.loads(study.read_text())
-        if not resume:
-            raise UserError(f"--out {out}: holds a study already (use --resume to complete "
-                            "it, or choose another folder)")
-        new = problem.meta()
-        for k in new:
-            if old.get(k) != json.loads(json.dumps(new[k])):
-                raise UserError(f"--resume {out}: its optimization has a different {k}")
-    elif out.exists() and any(out.iterdir()):
-        raise UserError(f"--out {out}: not empty (choose a new folder)")
+    meta = problem.meta()
+    open_study_folder(out, meta, resume=resume, what="optimization", same=tuple(meta))
     out.mkdir(parents=True, exist_ok=True)
-    write_json(study, problem.meta())
+    write_json(out / "study.json", meta)

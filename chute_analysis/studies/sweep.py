@@ -34,11 +34,10 @@ from chute_common.errors import UserError
 from chute_analysis.stability.linearize import SYMMETRY_GROUPS
 from chute_analysis.studies.case_runs import OK, Case, one_line
 from chute_analysis.studies.designs import MODE_GROUPS, mode_column, steady_sigmas
-from chute_analysis.studies.dispersions import load_dispersions
+from chute_analysis.studies.folder import open_study_folder, optional_dispersions
 from chute_analysis.studies.metrics import MARGINS, RUN_METRICS
 from chute_analysis.studies.montecarlo import (CONSOLIDATE_EVERY_S, DispersedPlan, NominalPlan,
-                                               check_extremes, clean, fingerprint, run_columns,
-                                               write_json)
+                                               clean, fingerprint, run_columns, write_json)
 from chute_analysis.studies.parameters import (DIAMETER_KEY, DIAMETER_RULE, check_parameter,
                                                check_value, design_overrides)
 from chute_analysis.studies.runner import RunStats, run_tasks
@@ -153,16 +152,7 @@ def prepare(case_path, params, *, out, dispersions_path=None, runs=None, seed=0,
             case.scenario(d)
         except Exception as exc:               # noqa: BLE001 - ConfigError, one line
             raise UserError(f"--param: the grid point {p} does not load ({one_line(exc)})") from None
-    disp = None
-    if dispersions_path is not None:
-        if runs is None or runs < 1:
-            raise UserError("--dispersions needs --runs N (N >= 1)")
-        if not Path(dispersions_path).is_file():
-            raise UserError(f"--dispersions {dispersions_path}: no such file")
-        disp = load_dispersions(dispersions_path, case.data, case.source)
-        check_extremes(disp, case)
-    elif runs is not None:
-        raise UserError("--runs needs --dispersions FILE")
+    disp = optional_dispersions(dispersions_path, runs, case)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise UserError(f"--seed = {seed!r} (must be an integer >= 0)")
     out = Path(out)
@@ -171,19 +161,8 @@ def prepare(case_path, params, *, out, dispersions_path=None, runs=None, seed=0,
             "dispersions": None if disp is None else str(dispersions_path),
             "dispersions_sha256": None if disp is None else fingerprint(disp.to_dict()),
             "diameter_rule": ({k: p for k, p in DIAMETER_RULE} if DIAMETER_KEY in keys else None)}
-    study_file = out / "study.json"
-    if out.exists() and not out.is_dir():
-        raise UserError(f"--out {out}: exists and is not a folder")
-    if study_file.exists():
-        old = json.loads(study_file.read_text())
-        if not resume:
-            raise UserError(f"--out {out}: holds a study already (use --resume to complete "
-                            "it, or choose another folder)")
-        for k in ("kind", "case_sha256", "params", "seed", "runs", "dispersions_sha256"):
-            if old.get(k) != meta[k]:
-                raise UserError(f"--resume {out}: its sweep has a different {k}")
-    elif out.exists() and any(out.iterdir()):
-        raise UserError(f"--out {out}: not empty (choose a new folder)")
+    open_study_folder(out, meta, resume=resume, what="sweep",
+                      same=("kind", "case_sha256", "params", "seed", "runs", "dispersions_sha256"))
     study = SweepStudy(case=case, case_path=str(case_path), params=parsed, points=points,
                        designs=designs, out=out, meta=meta, dispersions=disp, runs=runs or 0,
                        seed=seed)
