@@ -131,7 +131,8 @@ class Chart:
         self.q3 = _unit(x[16:20])
         self.q1 = _unit(x[3:7])
         R3 = quat_to_dcm(self.q3)
-        d = [x[13 + i] - self.l3 * R3[3 * i + 2] - x[i] for i in range(3)]
+        xs = x.tolist()
+        d = [xs[13 + i] - self.l3 * R3[3 * i + 2] - xs[i] for i in range(3)]
         n = math.sqrt(sum(c * c for c in d))
         e = tuple(float(c / n) for c in d)
         self.e = e
@@ -286,9 +287,9 @@ def planar_symmetry(chart: Chart, air, rel_tol: float = 1e-9):
     """
     model = chart.model
     ix3, iy3, _ = model.i3
-    x = chart.phi([0.0] * chart.n)
+    x = chart.phi([0.0] * chart.n).tolist()
     R1, R3 = quat_to_dcm(chart.q1), quat_to_dcm(chart.q3)
-    speed = chart.characteristic_scales()[chart.speed_index]
+    speed = float(chart.characteristic_scales()[chart.speed_index])
     # horizontal components of the in-plane vectors, each scaled to ~1
     vecs = [chart.e, (R1[2], R1[5], R1[8]), (R3[2], R3[5], R3[8])]
     vecs += [tuple(c / speed for c in v) for v in (x[7:10], x[20:23], air[0], air[1])]

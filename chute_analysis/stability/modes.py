@@ -394,7 +394,6 @@ def analyze(A, *, t: float = 0.0, groups=None, symmetry=None, perturbed=None, pl
     # each mode's groups, largest share first (a stable sort: ties in group order)
     ranks = np.argsort(-shares, axis=1, kind="stable").tolist()
     shares = shares.tolist()
-    mags = np.abs(w).tolist()
     modes = []
     for i, lam in enumerate(w.tolist()):
         if lam.imag < 0.0:
@@ -402,7 +401,7 @@ def analyze(A, *, t: float = 0.0, groups=None, symmetry=None, perturbed=None, pl
         row = shares[i]
         share = {names[j]: row[j] for j in ranks[i]}
         top = names[ranks[i][0]]
-        mag = mags[i]
+        mag = abs(lam)           # scalar abs: np.abs of the array differs in the last bit
         e_i = None if err is None else float(err[i])
         near_zero = mag <= near_zero_tol * radius
         structural = mag <= zero_tol * radius or (near_zero and top in symmetry_groups)
