@@ -4,8 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from chute_sim.frames import (cone_angle, e_to_map, euler_from_quat, quat_e_to_map,
-                              quat_from_euler, quat_to_dcm, rotate, rotate_inv)
+from chute_sim.frames import (cone_angle, e_to_map, euler_from_quat, euler_series,
+                              quat_e_to_map, quat_from_euler, quat_to_dcm, rotate, rotate_inv)
 
 
 def report_B(phi, theta, psi):
@@ -31,6 +31,19 @@ def test_quaternion_attitude_is_the_transpose_of_the_report_dcm(phi, theta, psi)
 def test_euler_angles_round_trip(phi, theta, psi):
     back = euler_from_quat(quat_from_euler(phi, theta, psi))
     np.testing.assert_allclose(back, (phi, theta, psi), atol=1e-12)
+
+
+def test_euler_series_is_euler_from_quat_row_by_row_to_the_last_bit():
+    """The summary's attitude history (one compiled call) gives what euler_from_quat
+    gives for each quaternion: exactly, so the summary's angles did not move. Angles
+    near the pitch singularity (theta -> +-90 deg) and unnormalized quaternions too."""
+    rng = np.random.default_rng(7)
+    Q = rng.normal(size=(500, 4))
+    Q[:250] /= np.linalg.norm(Q[:250], axis=1)[:, None]
+    Q[-1] = quat_from_euler(0.3, math.pi / 2, -0.2)
+    got = euler_series(Q)
+    assert got.shape == (500, 3)
+    assert np.array_equal(got, np.array([euler_from_quat(q) for q in Q]))
 
 
 def test_rotate_inv_undoes_rotate():

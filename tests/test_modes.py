@@ -16,6 +16,31 @@ from chute_sim.simulate import Simulation
 
 from conftest import scenario_from
 
+# -- the eigen-decomposition ------------------------------------------------------------------
+
+
+def test_the_direct_lapack_call_is_scipy_eig_to_the_last_bit():
+    """modes._geev calls dgeev as scipy.linalg.eig does (routine, workspace, assembly of
+    the conjugate pairs' vectors), without its checks: the same eigenvalues and left and
+    right vectors exactly, for real, complex and mixed spectra, and the input is kept."""
+    import scipy.linalg
+
+    from chute_analysis.stability.modes import _geev
+    rng = np.random.default_rng(11)
+    mats = [rng.normal(size=(n, n)) for n in (1, 2, 5, 10, 12, 22) for _ in range(20)]
+    mats += [m + m.T for m in mats[:20]]                       # real spectra
+    for a in mats:
+        keep = a.copy()
+        w, vl, vr = scipy.linalg.eig(a, left=True, right=True)
+        w2, vl2, vr2 = _geev(a)
+        assert np.array_equal(a, keep)
+        assert vl.dtype == vl2.dtype and vr.dtype == vr2.dtype
+        assert np.array_equal(w, w2) and np.array_equal(vl, vl2) and np.array_equal(vr, vr2)
+        assert np.array_equal(scipy.linalg.eigvals(a), _geev(a, vectors=False))
+    with pytest.raises(ValueError, match="infs or NaNs"):
+        _geev(np.array([[1.0, np.nan], [0.0, 1.0]]))
+
+
 # -- linear systems with known eigenvalues ---------------------------------------------------
 
 
