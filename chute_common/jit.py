@@ -77,12 +77,48 @@ def _prune(folder: Path) -> None:
         pass
 
 
+def _arraymath_without_scipy_linalg() -> None:
+    """Import numba's array-math registry without importing all of scipy.linalg.
+
+    numba's first compile or cache load imports ``numba.np.arraymath``, which checks once
+    that a BLAS exists by importing ``scipy.linalg.cython_blas``; that imports the whole
+    ``scipy.linalg`` package, 0.3 s of every command's start-up here, although no kernel
+    calls BLAS or LAPACK. The check is answered instead by the extension's file being
+    there (the same yes or no); numba's own check is put back straight after, so a later
+    ``np.dot`` or ``np.linalg`` kernel still imports what it needs.
+    """
+    if DISABLED or "numba.np.arraymath" in sys.modules or "scipy.linalg" in sys.modules:
+        return
+    try:
+        import importlib.machinery
+
+        import numba.np.linalg as nplinalg
+        import scipy
+    except ImportError:
+        return
+    folder = Path(scipy.__file__).parent / "linalg"
+    if not any((folder / f"cython_blas{suffix}").exists()
+               for suffix in importlib.machinery.EXTENSION_SUFFIXES):
+        return                  # numba's own check decides (and finds no BLAS)
+    real = nplinalg.ensure_blas
+
+    def blas_present() -> None:
+        nplinalg._check_lapack_int_width()
+
+    nplinalg.ensure_blas = blas_present
+    try:
+        import numba.np.arraymath  # noqa: F401
+    finally:
+        nplinalg.ensure_blas = real
+
+
 SOURCE_KEY = _source_key()
 CACHE_DIR = _cache_dir(SOURCE_KEY)
 # numba reads config.CACHE_DIR when a kernel's cache is created, i.e. at decoration time
 numba.config.CACHE_DIR = str(CACHE_DIR)
 if not DISABLED and not CACHE_DIR.exists():
     _prune(CACHE_DIR)
+_arraymath_without_scipy_linalg()
 
 _noticed = False
 

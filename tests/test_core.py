@@ -82,3 +82,26 @@ def test_a_run_where_the_air_is_not_defined_stops_naming_the_cause():
         "turbulence": {"model": "dryden", "seed": 2, "top_altitude_m": 1000.0}})
     with pytest.raises(NumericalFault, match="the air is not defined at t = 0 s: turbulence"):
         run(sc)
+
+
+def test_loading_the_kernels_leaves_scipy_linalg_unimported_and_blas_kernels_working():
+    """chute_common.jit answers numba's start-up BLAS check without importing scipy.linalg
+    (0.3 s of every command's start). The check's answer must stay right: a kernel using
+    np.dot still compiles, and then imports the BLAS it calls."""
+    import subprocess
+    import sys
+    code = """
+import sys
+from chute_sim.core.rotation import dcm
+dcm(0.1, 0.2, 0.3, 0.4)
+import numba.np.arraymath as am
+print(am._HAVE_BLAS, 'scipy.linalg' in sys.modules)
+import numpy as np, numba
+f = numba.njit(lambda a: np.dot(a, a))
+print(float(f(np.arange(3.0))), 'scipy.linalg' in sys.modules)
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, env={**__import__("os").environ, "NUMBA_DISABLE_JIT": "0"})
+    first, second = out.stdout.split("\n")[:2]
+    assert first == "True False"
+    assert second == "5.0 True"
