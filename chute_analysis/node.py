@@ -70,14 +70,14 @@ def modes_message(table, scenario_name: str) -> bytes:
         msg = f"sigma {m.sigma:+.4g} 1/s, omega {m.omega:.4g} rad/s" + (
             f", zeta {m.zeta:.3g}" if m.zeta is not None else "")
         statuses.append((lvl, f"mode: {m.name}", msg, scenario_name, values))
-    return M.serialize(M.diagnostic_array(float(table.t), statuses))
+    return M.diagnostic_array_bytes(float(table.t), statuses)
 
 
 def not_meaningful_message(t: float, reason: str, scenario_name: str) -> bytes:
     """/chute/analysis/modes at a time where a frozen-point linearization means nothing."""
-    return M.serialize(M.diagnostic_array(float(t), [(
+    return M.diagnostic_array_bytes(float(t), [(
         "OK", "chute: linearization", f"not meaningful: {reason}", scenario_name,
-        {"t_s": _num(float(t)), "modes": "0", "not_meaningful": "true"})]))
+        {"t_s": _num(float(t)), "modes": "0", "not_meaningful": "true"})])
 
 
 class AnalysisTimes:
@@ -264,10 +264,10 @@ def main(args=None) -> int:
             self.results.append(table.to_dict())
             self.pub.publish(modes_message(table, self.scenario.name))
             level, text = verdict(table)
-            self.diag.publish(M.serialize(M.diagnostic_array(t, [(
+            self.diag.publish(M.diagnostic_array_bytes(t, [(
                 level, "chute: analysis", f"t = {t:.2f} s: {text}", "chute_analysis",
                 {"linearizations": str(len(self.results)), "refused": str(self.refused),
-                 "last_problem": self.last_problem})])))
+                 "last_problem": self.last_problem})]))
 
         def close(self):
             """Write the results (output_path) before the node is destroyed."""

@@ -16,52 +16,114 @@ integer nanoseconds (the float's binary value times 1e9, rounded half to even).
 """
 from __future__ import annotations
 
+import json
 import math
+import os
 import struct
 from numbers import Integral
+from pathlib import Path
 from typing import Any, Iterable, Sequence
 
 import numpy as np
-from rosbags.typesys import Stores, get_typestore
 
 __all__ = [
-    "TYPESTORE", "serialize", "deserialize", "to_ns", "stamp",
+    "TYPESTORE", "typestore", "serialize", "deserialize", "to_ns", "stamp",
     "pose_stamped", "odometry", "imu", "wrench_stamped", "twist_with_covariance_stamped",
     "vector3_stamped", "joint_state", "string", "clock", "diagnostic_array",
     "marker", "marker_array", "canopy_dome_points", "MARKER_KINDS", "DIAGNOSTIC_LEVELS",
+    "string_bytes", "diagnostic_array_bytes", "definition",
 ]
 
-TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
-"""The rosbags type store holding the ROS 2 Jazzy message definitions (created once)."""
+_TYPESTORE = None
 
-_T = TYPESTORE.types
+
+def typestore():
+    """The rosbags type store holding the ROS 2 Jazzy message definitions (created on first
+    use: building it imports every distribution's definitions, 0.25 s here, which the fast
+    packers below and a batch run's bag do not need)."""
+    global _TYPESTORE
+    if _TYPESTORE is None:
+        from rosbags.typesys import Stores, get_typestore
+        _TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+    return _TYPESTORE
+
+
+def __getattr__(name: str) -> Any:
+    if name == "TYPESTORE":         # the module attribute of earlier versions, now lazy
+        return typestore()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+_DEFINITIONS: dict | None = None
+
+
+def definition(msgtype: str) -> tuple[str, str]:
+    """(message definition text, RIHS01 hash) of ``msgtype`` as a bag's connection stores
+    them (rosbags' ``generate_msgdef`` and ``hash_rihs01`` of the Jazzy store).
+
+    Kept in a small file per rosbags version under the user's cache folder
+    (``$XDG_CACHE_HOME/chute/msgdefs/``), so writing a bag does not build the type
+    store; a type not there yet (or an unreadable file) is computed from the store and
+    the file rewritten. Raises KeyError for a type the store does not know.
+    """
+    global _DEFINITIONS
+    if _DEFINITIONS is None:
+        _DEFINITIONS = {}
+        try:
+            loaded = json.loads(_definitions_file().read_text())
+            if isinstance(loaded, dict):
+                _DEFINITIONS = {k: tuple(v) for k, v in loaded.items()
+                                if isinstance(v, list) and len(v) == 2
+                                and all(isinstance(x, str) for x in v)}
+        except (OSError, ValueError):
+            pass
+    found = _DEFINITIONS.get(msgtype)
+    if found is None:
+        store = typestore()
+        if msgtype not in store.types:
+            raise KeyError(msgtype)
+        found = (store.generate_msgdef(msgtype, ros_version=2)[0], store.hash_rihs01(msgtype))
+        _DEFINITIONS[msgtype] = found
+        try:                         # best effort: a read-only home only costs time
+            path = _definitions_file()
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
+            tmp.write_text(json.dumps(_DEFINITIONS, indent=0, sort_keys=True))
+            os.replace(tmp, path)
+        except OSError:
+            pass
+    return found
+
+
+def _definitions_file() -> Path:
+    from importlib.metadata import version
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "chute" / "msgdefs" / f"rosbags-{version('rosbags')}-jazzy.json"
+
+
+class _Types:
+    """``typestore().types`` looked up when a message is built."""
+
+    def __getitem__(self, msgtype: str) -> type:
+        return typestore().types[msgtype]
+
+
+_T = _Types()
 _NS_PER_S = 1_000_000_000
 _INT32_MAX = 2**31 - 1
 _QUAT_NORM_TOL = 1e-6   # a renormalised float64 quaternion is within ~1e-15 of unit norm
 
-_Time = _T["builtin_interfaces/msg/Time"]
-_Duration = _T["builtin_interfaces/msg/Duration"]
-_Header = _T["std_msgs/msg/Header"]
-_Point = _T["geometry_msgs/msg/Point"]
-_Vector3 = _T["geometry_msgs/msg/Vector3"]
-_Quaternion = _T["geometry_msgs/msg/Quaternion"]
-_Pose = _T["geometry_msgs/msg/Pose"]
-_Twist = _T["geometry_msgs/msg/Twist"]
-_ColorRGBA = _T["std_msgs/msg/ColorRGBA"]
-_Marker = _T["visualization_msgs/msg/Marker"]
-
+# The constants of visualization_msgs/Marker and diagnostic_msgs/DiagnosticStatus
+# (tests/test_messages.py checks them against the type store's).
 MARKER_KINDS = {
-    "arrow": _Marker.ARROW, "cube": _Marker.CUBE, "sphere": _Marker.SPHERE,
-    "cylinder": _Marker.CYLINDER, "line_strip": _Marker.LINE_STRIP,
-    "line_list": _Marker.LINE_LIST, "triangle_list": _Marker.TRIANGLE_LIST,
+    "arrow": 0, "cube": 1, "sphere": 2, "cylinder": 3, "line_strip": 4, "line_list": 5,
+    "triangle_list": 11,
 }
 """visualization_msgs/Marker types this module builds, by name."""
 
-_MARKER_ACTIONS = {"add": _Marker.ADD, "delete": _Marker.DELETE, "deleteall": _Marker.DELETEALL}
+_MARKER_ACTIONS = {"add": 0, "delete": 2, "deleteall": 3}
 
-_Status = _T["diagnostic_msgs/msg/DiagnosticStatus"]
-DIAGNOSTIC_LEVELS = {"OK": _Status.OK, "WARN": _Status.WARN, "ERROR": _Status.ERROR,
-                     "STALE": _Status.STALE}
+DIAGNOSTIC_LEVELS = {"OK": 0, "WARN": 1, "ERROR": 2, "STALE": 3}
 """diagnostic_msgs/DiagnosticStatus levels by name."""
 
 
@@ -76,13 +138,13 @@ def serialize(msg: Any) -> bytes:
     up to 3 trailing bytes. The result is ``bytes`` (not a memoryview): ``rclpy``
     publishes raw data only when given ``bytes``.
     """
-    data = TYPESTORE.serialize_cdr(msg, msg.__msgtype__)
+    data = typestore().serialize_cdr(msg, msg.__msgtype__)
     return bytes(data) + b"\0" * (-len(data) % 4)
 
 
 def deserialize(data: bytes | memoryview, msgtype: str) -> Any:
     """Type-store message of type ``msgtype`` (e.g. ``'std_msgs/msg/String'``) from CDR bytes."""
-    return TYPESTORE.deserialize_cdr(data, msgtype)
+    return typestore().deserialize_cdr(data, msgtype)
 
 
 # --- time --------------------------------------------------------------------------------
@@ -111,17 +173,18 @@ def stamp(t_s: float) -> Any:
     return _time_from_ns(to_ns(t_s), "t_s", t_s)
 
 
-def _time_from_ns(ns: int, what: str, shown: Any, cls: type = _Time) -> Any:
+def _time_from_ns(ns: int, what: str, shown: Any,
+                  msgtype: str = "builtin_interfaces/msg/Time") -> Any:
     sec, nanosec = divmod(ns, _NS_PER_S)
     if not -_INT32_MAX - 1 <= sec <= _INT32_MAX:
         raise ValueError(f"{what} = {shown!r} (must fit int32 seconds, |t| < 2**31 s)")
-    return cls(sec=sec, nanosec=nanosec)
+    return _T[msgtype](sec=sec, nanosec=nanosec)
 
 
 def _header(t_s: float, frame_id: str) -> Any:
     if not isinstance(frame_id, str):
         raise TypeError(f"frame_id = {frame_id!r} (must be a str)")
-    return _Header(stamp=stamp(t_s), frame_id=frame_id)
+    return _T["std_msgs/msg/Header"](stamp=stamp(t_s), frame_id=frame_id)
 
 
 # --- geometry pieces ---------------------------------------------------------------------
@@ -138,12 +201,12 @@ def _floats(values: Iterable[float], n: int, what: str) -> list[float]:
 
 def _point(p: Sequence[float], what: str = "position") -> Any:
     x, y, z = _floats(p, 3, what)
-    return _Point(x=x, y=y, z=z)
+    return _T["geometry_msgs/msg/Point"](x=x, y=y, z=z)
 
 
 def _vector3(v: Sequence[float], what: str) -> Any:
     x, y, z = _floats(v, 3, what)
-    return _Vector3(x=x, y=y, z=z)
+    return _T["geometry_msgs/msg/Vector3"](x=x, y=y, z=z)
 
 
 def _quaternion(q: Sequence[float], what: str = "quat_xyzw") -> Any:
@@ -152,15 +215,16 @@ def _quaternion(q: Sequence[float], what: str = "quat_xyzw") -> Any:
     if not abs(norm - 1.0) <= _QUAT_NORM_TOL:
         raise ValueError(f"{what} = {tuple(q)!r} (must be a unit quaternion (x, y, z, w), "
                          f"norm {norm:.9g})")
-    return _Quaternion(x=x, y=y, z=z, w=w)
+    return _T["geometry_msgs/msg/Quaternion"](x=x, y=y, z=z, w=w)
 
 
 def _pose(position: Sequence[float], quat_xyzw: Sequence[float]) -> Any:
-    return _Pose(position=_point(position), orientation=_quaternion(quat_xyzw))
+    return _T["geometry_msgs/msg/Pose"](position=_point(position),
+                                        orientation=_quaternion(quat_xyzw))
 
 
 def _twist(linear: Sequence[float], angular: Sequence[float]) -> Any:
-    return _Twist(linear=_vector3(linear, "linear velocity"),
+    return _T["geometry_msgs/msg/Twist"](linear=_vector3(linear, "linear velocity"),
                   angular=_vector3(angular, "angular velocity"))
 
 
@@ -224,11 +288,11 @@ def imu(t_s: float, frame_id: str, quat_xyzw: Sequence[float] | None,
         return build(value, name), _covariance(cov, 3, f"{name}_cov")
 
     orientation, o_cov = part(quat_xyzw, orientation_cov, "orientation", _quaternion,
-                              _Quaternion(x=0.0, y=0.0, z=0.0, w=1.0))
+                              _T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0))
     omega, w_cov = part(angular_velocity, angular_velocity_cov, "angular_velocity", _vector3,
-                        _Vector3(x=0.0, y=0.0, z=0.0))
+                        _T["geometry_msgs/msg/Vector3"](x=0.0, y=0.0, z=0.0))
     accel, a_cov = part(linear_acceleration, linear_acceleration_cov, "linear_acceleration",
-                        _vector3, _Vector3(x=0.0, y=0.0, z=0.0))
+                        _vector3, _T["geometry_msgs/msg/Vector3"](x=0.0, y=0.0, z=0.0))
     return _T["sensor_msgs/msg/Imu"](
         header=_header(t_s, frame_id), orientation=orientation, orientation_covariance=o_cov,
         angular_velocity=omega, angular_velocity_covariance=w_cov,
@@ -314,8 +378,9 @@ def diagnostic_array(t_s: float, statuses: Iterable[tuple]) -> Any:
                 raise TypeError(f"diagnostic status {name!r}: {key!r}: {value!r} "
                                 "(keys and values must be str)")
             pairs.append(KeyValue(key=key, value=value))
-        out.append(_Status(level=DIAGNOSTIC_LEVELS[level], name=name, message=message,
-                           hardware_id=hardware_id, values=pairs))
+        out.append(_T["diagnostic_msgs/msg/DiagnosticStatus"](
+            level=DIAGNOSTIC_LEVELS[level], name=name, message=message,
+            hardware_id=hardware_id, values=pairs))
     return _T["diagnostic_msgs/msg/DiagnosticArray"](header=_header(t_s, ""), status=out)
 
 
@@ -355,13 +420,15 @@ def marker(t_s: float, frame_id: str, ns: str, marker_id: int, kind: str, *,
         raise ValueError(f"marker {ns!r}/{marker_id}: lifetime_s = {lifetime_s!r} (must be >= 0)")
     r, g, b, a = _floats(rgba, 4, "rgba")
     empty_u8 = np.zeros(0, dtype=np.uint8)
-    return _Marker(
+    point = _T["geometry_msgs/msg/Point"]
+    return _T["visualization_msgs/msg/Marker"](
         header=_header(t_s, frame_id), ns=ns, id=int(marker_id), type=MARKER_KINDS[kind],
         action=_MARKER_ACTIONS[action], pose=_pose(position, quat_xyzw),
-        scale=_vector3(scale, "scale"), color=_ColorRGBA(r=r, g=g, b=b, a=a),
-        lifetime=_time_from_ns(to_ns(lifetime_s), "lifetime_s", lifetime_s, _Duration),
+        scale=_vector3(scale, "scale"), color=_T["std_msgs/msg/ColorRGBA"](r=r, g=g, b=b, a=a),
+        lifetime=_time_from_ns(to_ns(lifetime_s), "lifetime_s", lifetime_s,
+                                "builtin_interfaces/msg/Duration"),
         frame_locked=bool(frame_locked),
-        points=[_Point(x=float(x), y=float(y), z=float(z)) for x, y, z in pts],
+        points=[point(x=float(x), y=float(y), z=float(z)) for x, y, z in pts],
         colors=[], texture_resource="",
         texture=_T["sensor_msgs/msg/CompressedImage"](header=_header(0, ""), format="",
                                                       data=empty_u8),
@@ -672,6 +739,42 @@ def joint_state_bytes_many(ns, names, positions) -> list[bytes]:
     template = joint_state_bytes(0, names, [0.0] * len(names))
     return _rows(template, np.asarray(ns, dtype=np.int64),
                  [(at, positions)] if names else [])
+
+
+def string_bytes(text: str) -> bytes:
+    """Same bytes as ``serialize(string(text))``."""
+    if not isinstance(text, str):
+        raise TypeError(f"text = {text!r} (must be a str)")
+    c = _Cdr()
+    c.string(text.encode())
+    return c.done()
+
+
+def diagnostic_array_bytes(t_s: float, statuses: Iterable[tuple]) -> bytes:
+    """Same bytes as ``serialize(diagnostic_array(t_s, statuses))``, with its checks."""
+    statuses = list(statuses)
+    c = _Cdr()
+    c.header(t_s, b"")
+    c.align(4)
+    c.raw(struct.pack("<I", len(statuses)))
+    for level, name, message, hardware_id, values in statuses:
+        if level not in DIAGNOSTIC_LEVELS:
+            raise ValueError(f"diagnostic status {name!r}: level = {level!r} "
+                             f"(must be one of {', '.join(DIAGNOSTIC_LEVELS)})")
+        c.raw(struct.pack("<B", DIAGNOSTIC_LEVELS[level]))
+        for text in (name, message, hardware_id):
+            if not isinstance(text, str):
+                raise TypeError(f"diagnostic status {name!r}: {text!r} (must be a str)")
+            c.string(text.encode())
+        c.align(4)
+        c.raw(struct.pack("<I", len(values)))
+        for key, value in values.items():
+            if not isinstance(key, str) or not isinstance(value, str):
+                raise TypeError(f"diagnostic status {name!r}: {key!r}: {value!r} "
+                                "(keys and values must be str)")
+            c.string(key.encode())
+            c.string(value.encode())
+    return c.done()
 
 
 def marker_array_bytes(markers) -> bytes:

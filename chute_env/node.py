@@ -160,11 +160,11 @@ def main(args=None) -> int:
 
         def _diagnostics(self):
             level = "WARN" if self.counts["refused"] else "OK"
-            data = M.serialize(M.diagnostic_array(self.last_stamp_s, [(
+            data = M.diagnostic_array_bytes(self.last_stamp_s, [(
                 level, "chute: environment", "serving the scenario's air mass",
                 "chute_environment", {"answered": str(self.counts["answered"]),
                                       "refused": str(self.counts["refused"]),
-                                      "last_refusal": self.last_refusal})]))
+                                      "last_refusal": self.last_refusal})])
             self.pubs["/diagnostics"].publish(data)
 
     def loop(node, stop) -> int:

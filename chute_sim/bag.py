@@ -39,11 +39,13 @@ from numbers import Integral
 from pathlib import Path
 from typing import Any, Iterator
 
+import rosbags.rosbag2.writer
+import yaml
 from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
                                 QosReliability, QosTime)
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 
-from chute_common.messages import TYPESTORE, deserialize
+from chute_common.messages import definition, deserialize
 
 __all__ = ["BagWriter", "BagReader", "read_messages", "topics", "find_bag",
            "QOS_PRESETS", "MCAP_FLUSH_PERIOD_S", "ROS_DISTRO", "publisher_qos"]
@@ -72,6 +74,27 @@ QOS_PRESETS = {
 
 # Files a rosbag2 folder may hold; ``overwrite=True`` deletes nothing else.
 _BAG_FILE_SUFFIXES = (".mcap", ".db3", ".db3-wal", ".db3-shm", ".db3-journal")
+
+
+class _LibyamlSafeDumper:
+    """What rosbags' writer needs of ``ruamel.yaml.YAML(typ='safe')``, emitted by PyYAML's
+    libyaml-based ``CSafeDumper`` (keys sorted, block style: the same text).
+
+    rosbags dumps each topic's offered QoS and the bag's metadata through ruamel.yaml's
+    pure-Python emitter, about 5 ms a dump here: 0.1 s of a 21-topic bag's start and as
+    much at its close, more than writing a 74-s run's 30,000 messages.
+    """
+
+    def __init__(self, typ: str = "safe", **_):
+        self.default_flow_style = False
+
+    def dump(self, data, stream) -> None:
+        yaml.dump(data, stream, Dumper=yaml.CSafeDumper,
+                  default_flow_style=self.default_flow_style, sort_keys=True)
+
+
+if getattr(yaml, "CSafeDumper", None) is not None:     # PyYAML built with libyaml
+    rosbags.rosbag2.writer.YAML = _LibyamlSafeDumper
 
 
 def _offered_qos(qos: str, depth: int | None) -> Qos:
@@ -154,9 +177,11 @@ class BagWriter:
             raise ValueError(f"{self.path}: topic name = {name!r} (must be absolute, '/...')")
         if name in self._connections:
             raise ValueError(f"{self.path}: topic {name} added twice")
-        if msgtype not in TYPESTORE.types:
+        try:
+            msgdef, rihs01 = definition(msgtype)
+        except KeyError:
             raise ValueError(f"{self.path}: {name} msgtype = {msgtype!r} (must be a ROS 2 "
-                             "Jazzy message type such as 'std_msgs/msg/String')")
+                             "Jazzy message type such as 'std_msgs/msg/String')") from None
         if qos not in QOS_PRESETS:
             raise ValueError(f"{self.path}: {name} qos = {qos!r} "
                              f"(must be one of {', '.join(QOS_PRESETS)})")
@@ -165,7 +190,7 @@ class BagWriter:
         profiles = list(offered) if offered else [
             _offered_qos(qos, None if depth is None else int(depth))]
         self._connections[name] = self._writer.add_connection(
-            name, msgtype, typestore=TYPESTORE, offered_qos_profiles=profiles)
+            name, msgtype, msgdef=msgdef, rihs01=rihs01, offered_qos_profiles=profiles)
         if self.storage == "sqlite3":
             self._writer.storage.conn.commit()
 

@@ -230,10 +230,10 @@ class DynamicsMessages:
                                if sc.sensors is not None and sc.sensors.gnss is not None
                                else None),
         }}
-        return M.serialize(M.string(json.dumps(doc, sort_keys=True, default=str)))
+        return M.string_bytes(json.dumps(doc, sort_keys=True, default=str))
 
     def event(self, t: float, kind: str, **data) -> bytes:
-        return M.serialize(M.string(json.dumps({"t": t, "event": kind, **data}, sort_keys=True)))
+        return M.string_bytes(json.dumps({"t": t, "event": kind, **data}, sort_keys=True))
 
     # -- the lengths the frames need ----------------------------------------------------
     def lengths(self, t) -> tuple:
@@ -394,8 +394,8 @@ class DynamicsMessages:
     def diagnostics(self, t: float, sim, level: str, message: str, values: dict) -> bytes:
         """One /diagnostics status of the dynamics."""
         kv = {k: (f"{v:.6g}" if isinstance(v, float) else str(v)) for k, v in values.items()}
-        return M.serialize(M.diagnostic_array(t, [(level, "chute: dynamics", message,
-                                                   self.scenario.name, kv)]))
+        return M.diagnostic_array_bytes(t, [(level, "chute: dynamics", message,
+                                             self.scenario.name, kv)])
 
 
 def describe_state(x) -> dict:

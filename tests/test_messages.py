@@ -536,3 +536,61 @@ def test_tf_message_round_trips_through_the_mcap_reader():
     assert msg.transforms[0].header.stamp.sec == 2 and msg.transforms[0].header.stamp.nanosec == 500_000_000
     assert msg.transforms[0].transform.rotation.z == 0.6
     assert msg.transforms[1].transform.translation.z == 200.0
+
+
+# --- the packers and tables that let a batch run's bag skip the type store ---------------
+
+def _text(rng, n_max=12) -> str:
+    alphabet = "abcXYZ019 _:/{}\"é✓"       # multi-byte UTF-8 changes every offset after it
+    return "".join(rng.choice(list(alphabet), size=int(rng.integers(0, n_max))))
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_string_and_diagnostic_packers_give_the_type_store_bytes(seed):
+    # string lengths of every remainder mod 4 move the alignment of what follows them
+    rng = np.random.default_rng(seed)
+    t = float(rng.uniform(0, 100)) if seed else 0.0
+    text = _text(rng, 40)
+    assert m.string_bytes(text) == m.serialize(m.string(text))
+    statuses = [(str(rng.choice(list(m.DIAGNOSTIC_LEVELS))), _text(rng), _text(rng), _text(rng),
+                 {_text(rng): _text(rng) for _ in range(int(rng.integers(0, 5)))})
+                for _ in range(int(rng.integers(0, 4)))]
+    assert m.diagnostic_array_bytes(t, statuses) == m.serialize(m.diagnostic_array(t, statuses))
+    with pytest.raises(ValueError, match="level = 'FATAL'"):
+        m.diagnostic_array_bytes(t, [("FATAL", "n", "", "", {})])
+    with pytest.raises(TypeError, match="must be str"):
+        m.diagnostic_array_bytes(t, [("OK", "n", "", "", {"k": 1.0})])
+
+
+def test_marker_and_diagnostic_constants_are_the_type_stores():
+    store = m.typestore().types
+    marker, status = store["visualization_msgs/msg/Marker"], store["diagnostic_msgs/msg/DiagnosticStatus"]
+    assert m.MARKER_KINDS == {k: getattr(marker, k.upper()) for k in m.MARKER_KINDS}
+    assert m._MARKER_ACTIONS == {k: getattr(marker, k.upper()) for k in m._MARKER_ACTIONS}
+    assert m.DIAGNOSTIC_LEVELS == {k: getattr(status, k) for k in m.DIAGNOSTIC_LEVELS}
+
+
+def test_cached_definitions_are_the_type_stores_and_survive_a_broken_file(tmp_path, monkeypatch):
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    monkeypatch.setattr(m, "_DEFINITIONS", None)
+    store = m.typestore()
+    types = ["nav_msgs/msg/Odometry", "visualization_msgs/msg/MarkerArray", "std_msgs/msg/String"]
+    want = {t: (store.generate_msgdef(t, ros_version=2)[0], store.hash_rihs01(t)) for t in types}
+    assert {t: m.definition(t) for t in types} == want
+    path = m._definitions_file()
+    assert json.loads(path.read_text()) == {t: list(v) for t, v in want.items()}
+    monkeypatch.setattr(m, "_DEFINITIONS", None)         # a new process reads the file
+    path.write_text('{"nav_msgs/msg/Odometry": ["truncated"')
+    assert m.definition("nav_msgs/msg/Odometry") == want["nav_msgs/msg/Odometry"]
+    with pytest.raises(KeyError):
+        m.definition("nav_msgs/msg/NoSuchThing")
+
+
+def test_building_the_per_step_messages_does_not_build_the_type_store():
+    # the point of the lazy store: a batch run's messages and bag need none of it
+    code = ("import sys; from chute_common import messages as m; "
+            "m.pose_stamped_bytes(1.0, 'map', (1, 2, 3), (0, 0, 0, 1)); m.string_bytes('x'); "
+            "m.diagnostic_array_bytes(1.0, [('OK', 'n', 'm', 'h', {'k': 'v'})]); "
+            "print(any(k.startswith('rosbags.typesys') for k in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
