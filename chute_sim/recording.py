@@ -99,8 +99,13 @@ class BatchRecorder:
         rec_info = np.concatenate([r.info for r in records])
         rec_air = np.concatenate([np.hstack([r.air1_enu, r.air3_enu]) for r in records])
         ended = pending[-1][3]
-        for p in pending:
-            self._sensor_items += self.messages.sensor_messages(p[2])
+        # the sensors' samples of all pending stretches at once: the messages are the same
+        # as stretch by stretch (each sensor's errors are drawn in sample order), and the
+        # per-call cost of the sensor models (tens of numpy calls) is paid once, not per second
+        sensed = [p[2] for p in pending if p[2] is not None and len(p[2].t)]
+        if sensed:
+            self._sensor_items += self.messages.sensor_messages(
+                sensed[0] if len(sensed) == 1 else type(sensed[0]).joined(sensed))
         self.writer.write_many(self._items(t, x, record, tension, steps, projection, wall,
                                            rec_x, rec_info, rec_air, ended))
 

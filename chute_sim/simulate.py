@@ -119,6 +119,12 @@ class SensorSamples:
     xdot: np.ndarray
     force: np.ndarray
 
+    @classmethod
+    def joined(cls, parts) -> "SensorSamples":
+        """The samples of consecutive stretches as one."""
+        return cls(*(np.concatenate([getattr(p, f) for p in parts])
+                     for f in ("t", "mask", "x", "xdot", "force")))
+
 
 @dataclass
 class Samples:

@@ -347,3 +347,36 @@ def test_sensor_clock_serves_each_rate_and_shares_common_times():
     assert [len(times[k]) for k in range(3)] == [129, 26, 6]
     assert times[0][64] == 0.5 and times[2][1] == 0.2 == times[1][5]
     assert np.allclose(np.diff(times[0]), 1 / 128.0, rtol=0, atol=1e-15)
+
+
+def test_a_runs_sensor_messages_do_not_depend_on_how_its_stretches_are_grouped():
+    """The batch recorder hands the sensors many stretches of a run at once, the node one
+    step's: the same messages in the same order (a GNSS fix published with its latency
+    before the IMU sample of the same instant, as the node's queue publishes it)."""
+    from chute_sim.simulate import SensorSamples, run
+    from chute_sim.sensors.suite import SensorSuite
+    from conftest import scenario_from
+    sc = scenario_from("cases/main_pendulum", integration={"t_max_s": 3.0})
+    parts = []
+    run(sc, on_chunk=lambda sim, samples, records, sensed: parts.append(sensed))
+    parts = [p for p in parts if p is not None and len(p.t)]
+    assert len(parts) >= 3
+
+    def messages(groups):
+        """Queued as the recorder and the node queue them: appended call by call, then
+        ordered by publication time (stable)."""
+        suite = SensorSuite(sc.sensors, sc.site)       # fresh, seeded: the same errors
+        out = []
+        for group in groups:
+            s = SensorSamples.joined(group)
+            out += suite.messages(s.t, s.mask, s.x, s.xdot, s.force)
+        return sorted(out, key=lambda item: item[1])
+
+    by_stretch = messages([[p] for p in parts])
+    steps = [[SensorSamples(*(getattr(p, f)[k:k + 1] for f in ("t", "mask", "x", "xdot",
+                                                                "force")))]
+             for p in parts for k in range(len(p.t))]
+    assert messages([parts]) == by_stretch == messages(steps)
+    # the GNSS fix of t = 0 (latency 0.12 s) comes before the IMU sample stamped 0.12 s
+    stamped = [(topic, ns) for topic, ns, _ in by_stretch if ns == 120_000_000]
+    assert stamped[0][0] == "/chute/payload/gnss" and len(stamped) > 1

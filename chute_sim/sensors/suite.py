@@ -6,7 +6,8 @@ samples here: times (n,), which sensors each is for (bit k = the k-th of
 specific forces (n, 3, report body axes). Each sensor takes its own samples, adds its
 errors and builds its messages; the result is every message with its topic and the time
 it is published (its stamp, plus the GNSS latency), in time order. The batch recorder and
-the dynamics node call the same :meth:`SensorSuite.messages`, so their bytes agree.
+the dynamics node call the same :meth:`SensorSuite.messages`, so their bytes agree, and
+the messages and their order do not depend on how the samples are split into calls.
 """
 from __future__ import annotations
 
@@ -72,16 +73,21 @@ class SensorSuite:
             if sensor.name == "imu":
                 w, f = sensor.measure(truth.omega[rows], truth.specific_force[rows],
                                       truth.alpha[rows])
-                items += [(sensor.topic, n, b, bit) for n, b in zip(ns, sensor.messages(t, w, f))]
+                items += [(sensor.topic, n, n, bit, b)
+                          for n, b in zip(ns, sensor.messages(t, w, f))]
             elif sensor.name == "barometer":
                 z = truth.point(sensor.spec.position_m)[rows, 2]
                 p, temp = sensor.measure(z)
                 press, temps = sensor.messages(t, p, temp)
-                items += [(sensor.topics[0], n, b, bit) for n, b in zip(ns, press)]
-                items += [(sensor.topics[1], n, b, bit) for n, b in zip(ns, temps)]
+                items += [(sensor.topics[0], n, n, bit, b) for n, b in zip(ns, press)]
+                items += [(sensor.topics[1], n, n, bit, b) for n, b in zip(ns, temps)]
             else:
                 fixes = sensor.messages(t, *sensor.measure(t, truth.point(
                     sensor.spec.position_m)[rows]))
-                items += [(sensor.topic, log_ns, b, bit) for log_ns, b in fixes]
-        items.sort(key=lambda it: (it[1], it[3]))        # stable: a sensor's order kept
-        return [(topic, n, b) for topic, n, b, _ in items]
+                items += [(sensor.topic, log_ns, n, bit, b)
+                          for n, (log_ns, b) in zip(ns, fixes)]
+        # publication time, then the sample's time (a late GNSS fix before the IMU sample
+        # published with it), then the sensor; stable, so a sensor's own order is kept. The
+        # order is the same whichever stretches of the run the samples come in.
+        items.sort(key=lambda it: it[1:4])
+        return [(topic, n, b) for topic, n, _, _, b in items]
