@@ -10,6 +10,7 @@ died), 4 a run flown on fallback air for more of the flight than its scenario al
 from __future__ import annotations
 
 import argparse
+import gc
 import math
 import os
 import sys
@@ -89,6 +90,7 @@ def _progress(stream=sys.stderr):
 
 def cmd_simulate(args) -> int:
     from chute_analysis.app.runfolder import simulate_to_folder
+    _imports_done()
     return simulate_to_folder(args.case, out_folder(args.out), storage=args.storage,
                               bag=not args.no_bag, overwrite=args.overwrite,
                               progress=None if args.quiet else _progress())
@@ -703,6 +705,38 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    """The ``chute`` command: parse ``argv`` (the process's arguments without), run the
+    subcommand, return its exit code."""
+    global _PROCESS
+    _PROCESS = argv is None
+    if _PROCESS and len(sys.argv) > 1 and sys.argv[1] in _SHORT_COMMANDS:
+        gc.disable()            # until the command's imports are done (_imports_done)
+    try:
+        return _main(argv)
+    finally:
+        if _PROCESS:
+            # The process ends with this command. Python's shutdown runs the cyclic
+            # garbage collector over every object numba, llvmlite and numpy created,
+            # 0.4 s of a 2-s `chute simulate` here; frozen objects are left to the
+            # operating system. Every file the command wrote is closed by now.
+            gc.freeze()
+
+
+_PROCESS = False        # main() runs as the process's command (not called by a test)
+_SHORT_COMMANDS = {"simulate"}      # commands that call _imports_done()
+
+
+def _imports_done() -> None:
+    """A command's libraries are imported: hand their objects (hundreds of thousands,
+    numba's and llvmlite's) to the garbage collector's permanent generation, so its full
+    collections during the command skip them (0.1-0.2 s of `chute simulate` here), and
+    switch it back on. Only when the command is the process (not in tests)."""
+    if _PROCESS:
+        gc.freeze()
+        gc.enable()
+
+
+def _main(argv) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
