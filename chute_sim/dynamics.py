@@ -50,7 +50,7 @@ from chute_sim.core.state import N_STATE, STATE_NAMES
 from chute_sim.payload import PayloadSpec, pack_payload
 from chute_sim.riser import ElasticRates, ElasticSpec, pack_riser
 
-__all__ = ["STATE_NAMES", "N_STATE", "ModelSpec", "Model", "Evaluation", "RIGID", "DYNAMIC",
+__all__ = ["StartError", "STATE_NAMES", "N_STATE", "ModelSpec", "Model", "Evaluation", "RIGID", "DYNAMIC",
            "CORRECTIONS", "CONSISTENCY_REPORT", "CONSISTENCY_PHYSICAL", "action_ratio",
            "CHUTER", "ConstantDensity", "pack_parameters"]
 
@@ -64,6 +64,11 @@ AIR_AT_PAYLOAD = "payload"
 RIGID, DYNAMIC, CHUTER = "rigid", "dynamic", "chuter"
 CALM_AIR = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
 _MODES = {RIGID: S.RIGID, DYNAMIC: S.DYNAMIC, CHUTER: S.HELD}
+
+
+class StartError(ValueError):
+    """The scenario's start cannot be computed (the loaded start's line length did not
+    converge, or the initial state is not finite): an input problem, not a run's fault."""
 
 
 class ConstantDensity:
@@ -326,7 +331,7 @@ class Model:
                        self._xdot, self._info)
         if not (np.all(np.isfinite(x)) and np.all(np.isfinite(self._held))):
             # the loaded start's line length (eq. 46's fixed point) or the state failed
-            raise ValueError("the initial state is not finite: the loaded start's line "
+            raise StartError("the initial state is not finite: the loaded start's line "
                              "length (eq. 46) did not converge for the start's riser force "
                              f"{float(self._info[S.I_TENSION]):.6g} N" if loaded else
                              "the initial state is not finite")

@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from chute_common.errors import ConfigError
 from chute_sim.core import loop as L
 from chute_sim.core import parameters as P
 from chute_sim.core import state as S
@@ -33,7 +34,7 @@ from chute_sim.core.loads import (LD_LINE_STRETCH, LD_PEAKS, LD_RISER_STRETCH,
                                   max_snatch, reset_loads)
 from chute_sim.core.added_mass import added_mass_impulse
 from chute_sim.core.rhs import derivative
-from chute_sim.dynamics import CHUTER, RIGID, STATE_NAMES, Model
+from chute_sim.dynamics import CHUTER, RIGID, STATE_NAMES, Model, StartError
 from chute_sim.frames import e_to_map
 from chute_sim.integrators import RK4, Precor, make_integrator
 
@@ -226,13 +227,16 @@ class Simulation:
         self.air_enu = None
         self._air6 = self.state.air     # the run's held air: the loop and the stages share it
         ic = scenario.initial
-        if self.staging is not None:
-            self.staging.start(self)
-        else:
-            self.state.x[:] = model.initial_state(
-                ic.altitude_m, ic.descent_rate_mps, ic.parachute_euler_rad,
-                ic.parachute_rates_rad_s, ic.payload_euler_rad, ic.payload_rates_rad_s,
-                *ic.start_xy_e())
+        try:
+            if self.staging is not None:
+                self.staging.start(self)
+            else:
+                self.state.x[:] = model.initial_state(
+                    ic.altitude_m, ic.descent_rate_mps, ic.parachute_euler_rad,
+                    ic.parachute_rates_rad_s, ic.payload_euler_rad, ic.payload_rates_rad_s,
+                    *ic.start_xy_e())
+        except StartError as exc:
+            raise _start_refused(scenario, exc) from None
         self.state.s[L.S_LAST_TENSION] = self.model.last_tension
         self._xdot = np.zeros(S.N_STATE)
         self._info = np.zeros(S.N_INFO)
@@ -550,6 +554,18 @@ def _python_samples(sim, air_mass, out_next, interval, chunk):
         if state.s[L.S_END] == L.END_DIVERGED:
             return k, m, out_next, True
     return k, m, out_next, False
+
+
+def _start_refused(scenario, exc) -> ConfigError:
+    """The scenario's start cannot be computed: refused as its input, naming the springs
+    the loaded start's line length depends on."""
+    el = scenario.model.elastic
+    if el is None:
+        return ConfigError(scenario.source, "initial", "", str(exc))
+    return ConfigError(scenario.source, "parachute.line_spring_N_m", el.line_spring_N_m,
+                       f"{exc}, with riser.spring_N_m = {el.riser_spring_N_m:.6g} N/m: "
+                       "the springs must be stiff enough to hold the start's load at a "
+                       "finite stretch (or start with riser.initial_stretch: unstressed)")
 
 
 def run(scenario, *, progress=None, on_chunk=None, integrator=None):

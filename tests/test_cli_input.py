@@ -163,3 +163,18 @@ def test_cli_helpers_refuse_a_path_under_a_file(tmp_path):
     with pytest.raises(cli.UserError, match="is a file, not a folder"):
         cli.out_folder(tmp_path / "f" / "g" / "h")
     assert cli.out_folder(tmp_path / "new" / "deeper") == tmp_path / "new" / "deeper"
+
+
+def test_springs_too_soft_for_the_loaded_start_are_refused_naming_the_spring(tmp_path):
+    """Line springs of 1e-5 N/m cannot hold the start's riser load at any stretch (eq. 46
+    has no fixed point): the scenario is refused, exit 2, one line, nothing written. The
+    same case with the report's springs starts (main_pendulum_elastic's own runs)."""
+    import yaml
+    case = tmp_path / "soft.yaml"
+    case.write_text(yaml.safe_dump({"base": str(ROOT / "config" / "cases" /
+                                                "main_pendulum_elastic.yaml"),
+                                    "parachute": {"line_spring_N_m": 1.0e-5}}))
+    line = refused(["simulate", str(case), "--out", str(tmp_path / "run"), "--no-bag"])
+    assert "parachute.line_spring_N_m = 1e-05" in line
+    assert "eq. 46" in line and "riser.spring_N_m" in line
+    assert not (tmp_path / "run").exists() and not (tmp_path / "run.partial").exists()

@@ -12,7 +12,7 @@ import shutil
 import sys
 from pathlib import Path
 
-from chute_common.errors import UserError
+from chute_common.errors import ConfigError, UserError
 from chute_sim.outputs import write_summary, write_trajectory
 from chute_sim.scenario import load_scenario
 from chute_sim.simulate import NumericalFault, run
@@ -73,6 +73,14 @@ def simulate_to_folder(case, out: Path, *, storage: str = "mcap", bag: bool = Tr
         sim = getattr(exc, "simulation", None)
         records = getattr(exc, "records", None)
         wall = getattr(exc, "wall_time_s", 0.0)
+    except ConfigError:
+        # the scenario's start cannot be computed: refused before anything ran, so no
+        # folder is left (the caller says why, exit 2)
+        if recorder is not None:
+            recorder.close()
+            recorder = None
+        shutil.rmtree(work, ignore_errors=True)
+        raise
     finally:
         if recorder is not None:
             recorder.close()
