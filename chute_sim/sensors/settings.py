@@ -50,9 +50,12 @@ class SensorSettings:
 
 def _axes(sec, key, default, *, min=None, gt=None):
     """One number (every axis) or three, as an array (3,); absent: the grade's value."""
+    bound = f">= {min:g}" if min is not None else f"> {gt:g}"
+    # raw() also when absent, so the key reference (docs/scenario.md) lists the key
+    value = sec.raw(key, float(default), kind="number or 3 numbers (x, y, z)",
+                    note=f"the grade's value when absent; each {bound}")
     if not sec.has(key):
         return np.full(3, float(default))
-    value = sec.raw(key, default)
     if isinstance(value, (list, tuple)):
         vals = sec.numbers(key, length=3, min=min, gt=gt)
     else:
