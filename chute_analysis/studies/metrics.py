@@ -162,7 +162,7 @@ def stability_margins(scenario, sim, records, every_s=None, times_s=None, *,
     ``every_s`` / ``times_s``: the schedule; both None: the scenario's ``analysis``.
     ``detail``: tables with error estimates, ripple amplitudes and ``frozen_sigma``, as
     ``chute linearize`` writes them; the margins are the same without (they read the
-    eigenvalues, names and structural flags only) and cost about half as much.
+    eigenvalues, names and structural flags only) and cost about a quarter less.
     The quasi-static ``chuter`` riser has no frozen-point Jacobian: NaN margins, no tables.
     """
     from chute_sim.dynamics import Model
