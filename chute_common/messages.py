@@ -545,7 +545,9 @@ def stamps_ns(times_s) -> np.ndarray:
     breaks. Negative or non-finite times go through :func:`to_ns` one by one.
     """
     t = np.asarray(times_s, dtype=np.float64).reshape(-1)
-    if not (len(t) and np.all(np.isfinite(t)) and t.min() >= 0.0 and t.max() < 2.0 ** 31):
+    if len(t) <= 16:             # a step's few samples: one by one is quicker than numpy
+        return np.array([to_ns(v) for v in t.tolist()], dtype=np.int64)
+    if not (np.all(np.isfinite(t)) and t.min() >= 0.0 and t.max() < 2.0 ** 31):
         return np.array([to_ns(v) for v in t.tolist()], dtype=np.int64)
     sec = np.floor(t)
     frac = t - sec

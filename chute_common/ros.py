@@ -19,6 +19,7 @@ import signal
 import struct
 import sys
 
+import numpy as np
 from rclpy.parameter import Parameter
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy)
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
@@ -28,7 +29,7 @@ from chute_common.errors import ConfigError
 
 __all__ = ["message_class", "qos_profile", "describe", "declare", "StopFlag",
            "SetParametersResult", "Parameter", "Waiter", "drain", "run_node", "PARAMETER",
-           "pose_from_cdr", "twist_from_cdr"]
+           "pose_from_cdr", "twist_from_cdr", "joint_state_from_cdr"]
 
 PARAMETER = "ROS parameter"
 """The ``source`` of a :class:`ConfigError` about a node's parameter."""
@@ -245,6 +246,48 @@ def twist_from_cdr(data) -> tuple:
     except struct.error as exc:
         raise ValueError(f"not a geometry_msgs/TwistWithCovarianceStamped ({exc})") from None
     return stamp, frame, v
+
+
+_LAST_NAMES = [b"", ()]     # the last name block's bytes and its names
+
+
+def joint_state_from_cdr(data) -> tuple:
+    """(stamp ns, names (tuple of str), positions (float64 array)) of
+    sensor_msgs/JointState bytes, without building the Python message (the recorder
+    reads every /chute/state for /tf). A name block equal to the last one is not decoded
+    again. ValueError for bytes that are not one."""
+    try:
+        order = "<" if data[1] == 1 else ">"
+        sec, nsec, n = struct.unpack_from(order + "iII", data, 4)
+        start = 16 + n                                  # after the frame_id
+        start += -(start - 4) % 4
+        block, names = _LAST_NAMES
+        if bytes(data[start:start + len(block)]) == block and block:
+            at = start + len(block)
+        else:
+            (count,) = struct.unpack_from(order + "I", data, start)
+            names, at = [], start + 4
+            for _ in range(count):
+                at += -(at - 4) % 4
+                (k,) = struct.unpack_from(order + "I", data, at)
+                if k == 0 or at + 4 + k > len(data):
+                    raise ValueError(f"name {len(names)} of {k} bytes")
+                names.append(bytes(data[at + 4:at + 3 + k]).decode("utf-8", "replace"))
+                at += 4 + k
+            names = tuple(names)
+            _LAST_NAMES[:] = [bytes(data[start:at]), names]
+        at += -(at - 4) % 4
+        (m,) = struct.unpack_from(order + "I", data, at)
+        at += 4
+        if m:
+            at += -(at - 4) % 8
+        if at + 8 * m > len(data):
+            raise ValueError(f"{m} positions past the end of a message of {len(data)} bytes")
+        positions = np.frombuffer(data, dtype=np.dtype(np.float64).newbyteorder(order),
+                                  count=m, offset=at).astype(np.float64)
+    except (IndexError, struct.error) as exc:
+        raise ValueError(f"not a sensor_msgs/JointState ({exc})") from None
+    return sec * 1_000_000_000 + nsec, names, positions
 
 
 def run_node(program: str, build, loop, args=None, input_errors=()) -> int:

@@ -94,7 +94,8 @@ def main(args=None) -> int:
     from rclpy.node import Node
 
     from chute_common.errors import ConfigError
-    from chute_common.ros import PARAMETER, declare, drain, message_class, qos_profile, run_node
+    from chute_common.ros import (PARAMETER, Waiter, declare, drain, joint_state_from_cdr,
+                                  message_class, qos_profile, run_node)
 
     class RecorderNode(Node):
         def __init__(self):
@@ -114,7 +115,10 @@ def main(args=None) -> int:
             self.qos = {}
             self.frames = None              # StateFrames, once the scenario is known
             self.offsets = {}               # topic -> ns added to its stamps (latency)
-            self.waiting = []               # /chute/state (t, bytes) before the scenario
+            self.waiting = []               # /chute/state bytes not yet turned into /tf
+            # what the messages taken since the last write_pending make: written in one
+            # BagWriter.write_many (a per-message write is most of a recorder's CPU)
+            self.pending = []               # (topic, log time ns, bytes)
             # messages whose log time needs the scenario (the GNSS latency), held until
             # it is here (or the recorder closes): DDS keeps no order across topics
             self.scenario_seen = False
@@ -124,7 +128,7 @@ def main(args=None) -> int:
                 if t.publisher == "recorder":
                     continue                # written here (/tf, /tf_static)
                 self._subscribe(t.name, t.msgtype, t.qos)
-            self.create_timer(0.5, self._tick)
+            self._listen()
             ready = params["ready_file"]
             if ready:
                 Path(ready).write_text("ready\n")
@@ -146,11 +150,35 @@ def main(args=None) -> int:
             self.subs.append((name, self.create_subscription(
                 cls, name, lambda data, n=name: self._on(n, data),
                 qos_profile(qos, depth=1000, keep_all=True), raw=True)))
+            self.waiter = None              # rebuilt with the new subscription
+
+        def _listen(self) -> None:
+            """The lean wait on every subscription and the drain's callbacks."""
+            self.waiter = Waiter(self, [sub for _, sub in self.subs])
+            self._drained = [(sub, lambda data, n=name: self._on(n, data))
+                             for name, sub in self.subs]
+
+        def wait(self, timeout_s: float) -> None:
+            if self.waiter is None:
+                self._listen()
+            self.waiter.wait(timeout_s)
 
         def drain(self):
-            """Take everything queued (see chute_common.ros.drain): keeps up with thousands
-            of messages a second."""
-            drain([(sub, lambda data, n=name: self._on(n, data)) for name, sub in self.subs])
+            """Take everything queued (see chute_common.ros.drain) and write it: keeps up
+            with thousands of messages a second."""
+            if self.waiter is None:
+                self._listen()
+            drain(self._drained)
+            self.write_pending()
+
+        def write_pending(self) -> None:
+            """Write the messages taken so far, and /tf of the states among them."""
+            if self.pending:
+                pending, self.pending = self.pending, []
+                self.writer.write_many(pending)
+            if self.waiting and self.frames is not None:
+                states, self.waiting = self.waiting, []
+                self._tf(states)
 
         def _register(self, name) -> None:
             """Add topic ``name`` to the bag with its publishers' QoS from the graph."""
@@ -172,16 +200,14 @@ def main(args=None) -> int:
             if t is None:
                 t = 0
             t += self.offsets.get(name, 0)
-            self.writer.write(name, t, bytes(data))
+            data = bytes(data)
+            self.pending.append((name, t, data))
             self.counts[name] += 1
             if name == "/chute/scenario":
                 self._on_scenario(t, data)
                 self._release()
             elif name == "/chute/state":
-                if self.frames is None:
-                    self.waiting.append(bytes(data))
-                else:
-                    self._tf(data)
+                self.waiting.append(data)
 
         def _release(self) -> None:
             """Write the messages held for the scenario (with its offsets, if it had any)."""
@@ -214,22 +240,35 @@ def main(args=None) -> int:
             if sensors:
                 # logged at its stamp, the run's start, as a batch bag logs it
                 self._own("/tf_static", 0, tf_static_bytes(sensors))
-            for state in self.waiting:
-                self._tf(state)
-            self.waiting = []
 
-        def _tf(self, data) -> None:
-            from chute_common import messages as M
+        def _tf(self, states) -> None:
+            """/tf of /chute/state messages (bytes), built together."""
+            stamps, values = [], []
+            for data in states:
+                try:
+                    stamp, _, v = joint_state_from_cdr(data)
+                except ValueError as exc:
+                    self.get_logger().warn(f"/tf: a /chute/state not used ({exc})",
+                                           throttle_duration_sec=5.0)
+                    continue
+                if len(v) >= 32:                # shorter: not a state
+                    stamps.append(stamp)
+                    values.append(v[:32])
+            if not stamps:
+                return
             try:
-                tf = self.frames.tf_message(M.deserialize(data, "sensor_msgs/msg/JointState"))
-            except Exception as exc:     # noqa: BLE001
-                self.get_logger().warn(f"/tf: a /chute/state not used ({exc})",
+                tfs = self.frames.tf_many(stamps, values)
+            except Exception as exc:     # noqa: BLE001 - a malformed message never kills it
+                self.get_logger().warn(f"/tf: {len(stamps)} /chute/state not used ({exc})",
                                        throttle_duration_sec=5.0)
                 return
-            if tf is not None:
-                self._own("/tf", tf[0], tf[1])
+            if not self.writer.has_topic("/tf"):
+                self.writer.add_topic("/tf", TOPICS["/tf"].msgtype, qos=TOPICS["/tf"].qos)
+            self.writer.write_many([("/tf", t, b) for t, b in zip(stamps, tfs)])
+            self.counts["/tf"] = self.counts.get("/tf", 0) + len(tfs)
 
         def _tick(self):
+            self.write_pending()
             self.writer.flush()
             for name in self.types:          # a topic enters the bag with its publishers
                 if not self.writer.has_topic(name) and self.count_publishers(name):
@@ -243,6 +282,7 @@ def main(args=None) -> int:
 
         def close(self):
             self._release()                  # no scenario came: at their stamps
+            self.write_pending()
             self.writer.close()
             stats = self.params["stats_file"]
             if stats:
@@ -250,12 +290,22 @@ def main(args=None) -> int:
                                                    "skipped_topics": self.skipped}, indent=2))
 
     def loop(node, stop) -> int:
+        next_tick = next_own = time.monotonic()
         while not stop:
-            rclpy.spin_once(node, timeout_sec=0.05)
+            # a lean wait on the subscriptions (chute_common.ros.Waiter), not an
+            # executor's spin_once over every entity (~1 ms with two dozen topics)
+            node.wait(0.05)
             # take bursts, not single messages: every wake-up costs the graph's critical
             # path (dynamics <-> environment) CPU on a small machine; keep-all holds them
             time.sleep(BATCH_S)
             node.drain()
+            now = time.monotonic()
+            if now >= next_own:             # the parameter services, now and then
+                rclpy.spin_once(node, timeout_sec=0.0)
+                next_own = now + 0.2
+            if now >= next_tick:            # flush, topics that appeared
+                node._tick()
+                next_tick = now + 0.5
         # take what is still queued or in flight before closing: the launcher stops the
         # recorder last, once every other node of the graph has its messages
         # acknowledged, so they are all queued here; stop after 0.1 s without a message
@@ -263,7 +313,7 @@ def main(args=None) -> int:
         end, quiet = time.monotonic() + 5.0, time.monotonic() + 0.1
         taken = sum(node.counts.values())
         while time.monotonic() < min(end, quiet):
-            rclpy.spin_once(node, timeout_sec=0.01)
+            node.wait(0.01)
             node.drain()
             if sum(node.counts.values()) != taken:
                 taken, quiet = sum(node.counts.values()), time.monotonic() + 0.1

@@ -112,12 +112,23 @@ class StateFrames:
         """:func:`frames_of` of one /chute/state's values (26 states, then the air held at
         the parachute and the payload, ENU)."""
         v = np.asarray(values, dtype=float)
-        x = v[:26]
-        delta = 0.0
-        if self.model is not None:
-            air = ((v[26], -v[27], -v[28]), (v[29], -v[30], -v[31]))     # ENU -> E
-            delta = self.model.evaluate(t_s, x, air).confluence_offset_m
-        return frames_of(x[None, :], self.l1, delta)
+        return frames_of(v[None, :26], self.l1, self._delta(t_s, v))
+
+    def _delta(self, t_s: float, v) -> float:
+        """The confluence point's stretch at one /chute/state's values, m (0: rigid)."""
+        if self.model is None:
+            return 0.0
+        air = ((v[26], -v[27], -v[28]), (v[29], -v[30], -v[31]))     # ENU -> E
+        return self.model.evaluate(t_s, v[:26], air).confluence_offset_m
+
+    def tf_many(self, stamps_ns, values) -> list:
+        """/tf bytes of /chute/state messages: stamps (int ns) and values (each the 26
+        states and the held air, as :meth:`frames`), built together; the bytes of
+        :meth:`tf_message` one by one."""
+        V = np.asarray(values, dtype=float).reshape(-1, 32)
+        X = V[:, :26]
+        delta = [self._delta(t / 1e9, v) for t, v in zip(stamps_ns, V)]
+        return tf_bytes(stamps_ns, frames_of(X, self.l1, delta))
 
     def tf_message(self, joint_state):
         """(t_ns, /tf bytes, {frame: (position, quaternion)}) of a decoded /chute/state,

@@ -14,6 +14,7 @@ import os
 import subprocess
 import sys
 import time
+import types
 from pathlib import Path
 
 import pytest
@@ -119,14 +120,25 @@ def test_a_batch_run_writes_only_its_fixed_file_names_whatever_the_scenario(tmp_
     assert written == ["case.yaml", "sub", "sub/run"] + [f"sub/run/{f}" for f in BATCH_FILES]
 
 
-def _fake_proc(record):
-    class FakeProc:
-        """Stands in for a node process: records its environment, starts nothing."""
+def _fake_server(record):
+    class FakeServer:
+        """Stands in for the fork server every node is forked from: records its
+        environment and the nodes it is asked for, starts nothing."""
 
-        def __init__(self, role, cmd, env, log_path, capture_stdout=False):
-            record.append((role, cmd, env))
+        def __init__(self, env, logs, case):
+            self.env, self.logs = env, logs
+            self.proc = types.SimpleNamespace(pid=0)
+
+        def wait_ready(self, timeout=60.0):
+            pass
+
+        def spawn(self, role, module, args, log, capture_stdout=False):
+            record.append((role, [sys.executable, "-m", module, *args], self.env))
             raise RuntimeError("not started (test)")
-    return FakeProc
+
+        def close(self, timeout=0.0):
+            pass
+    return FakeServer
 
 
 @pytest.mark.parametrize("option, expected", [(None, "LOCALHOST"), ("SUBNET", "SUBNET")])
@@ -135,13 +147,14 @@ def test_a_launch_discovers_on_localhost_unless_the_user_opens_it(tmp_path, monk
     # whatever the shell exports, the launcher's --discovery-range decides
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "SUBNET" if option is None else "LOCALHOST")
     started = []
-    monkeypatch.setattr(launch_module, "_Proc", _fake_proc(started))
+    monkeypatch.setattr(launch_module, "_ForkServer", _fake_server(started))
     extra = ["--discovery-range", option] if option else []
     with contextlib.redirect_stderr(io.StringIO()):
         code = main(["launch", str(CONFIG / "cases" / "main_pendulum.yaml"), "--out",
                      str(tmp_path / "run"), "--quiet", *extra])
     assert code == 3 and len(started) == 1
     role, cmd, env = started[0]
+    assert role == "recorder"                   # the first node, forked from the server
     assert env["ROS_AUTOMATIC_DISCOVERY_RANGE"] == expected
     assert not any(isinstance(c, str) and c.startswith("-c") for c in cmd)     # no code strings
     assert cmd[:3] == [sys.executable, "-m", "chute_sim.recorder"]

@@ -4,9 +4,9 @@
 recorder, the environment node, the analysis node and the dynamics node each run in
 their own process (a real graph over DDS), on a fresh ``ROS_DOMAIN_ID`` (locked, so
 parallel launches never share one) with localhost-only discovery unless asked
-otherwise. The recorder starts at once; the environment, the analysis and the dynamics
-are forked by the fork server (:mod:`chute_analysis.app.forkserver`), which has
-imported them and loaded the compiled model while the scenario was checked here. The
+otherwise. Every node, the recorder first, is forked by the fork server
+(:mod:`chute_analysis.app.forkserver`), which has imported them and loaded the compiled
+model while the scenario was checked here. The
 dynamics starts its run only when every listener, the recorder first, is matched. Stop order
 when the run ends or on Ctrl-C / SIGTERM (at any moment, start-up included): dynamics,
 then environment and analysis together, recorder last, so the bag is complete and
@@ -347,11 +347,11 @@ class _ForkServer:
     def alive(self) -> bool:
         return self.proc.poll() is None
 
-    def wait_ready(self, stop, timeout=60.0) -> None:
+    def wait_ready(self, timeout=60.0) -> None:
+        """Wait until the server has preloaded (a stop waits too: the recorder is forked
+        from it, and a stopped run still leaves its bag)."""
         end = time.monotonic() + timeout
         while not self.ready.wait(0.02):
-            if stop:
-                raise _Stopped()
             if time.monotonic() > end:
                 raise RuntimeError("the node fork server did not start within 60 s (see "
                                    "logs/forkserver.log)")
@@ -490,13 +490,14 @@ def launch(case, out, *, mode="lockstep", rtf=None, domain_id=None, env=True,
         return procs[role]
 
     try:
-        # the recorder is no fork: it starts at once, beside the server's preload
-        procs["recorder"] = _Proc("recorder", node_command("recorder", params("recorder", {
-            "bag_path": str(work / "bag"), "storage": storage, "ready_file": str(ready),
-            "stats_file": str(logs / "recorder.json")})), penv, logs / "recorder.log")
-        _write_pids(work, procs, server)
-        server.wait_ready(stop)
+        # the recorder is forked too: a process of its own would import rclpy, numpy and
+        # the bag writer (~1.4 s of CPU) beside the server's preload on a 2-core machine
+        server.wait_ready()
         marks["forkserver_ready"] = time.monotonic()
+        fork("recorder", {"bag_path": str(work / "bag"), "storage": storage,
+                          "ready_file": str(ready), "stats_file": str(logs / "recorder.json")})
+        if stop:
+            raise _Stopped()
         wait_nodes = ["chute_recorder"]
         if view_port is not None:
             procs["view"] = _Proc("view", [sys.executable, "-m", "chute_analysis.app.cli", "view",

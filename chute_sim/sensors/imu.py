@@ -23,6 +23,7 @@ import numpy as np
 from chute_common import messages as M
 
 from chute_sim.sensors.noise import ErrorModel, ErrorProcess, sensor_generator
+from chute_sim.sensors.truth import cross
 
 __all__ = ["ImuSpec", "Imu", "FRAME", "TOPIC", "specific_force_at"]
 
@@ -52,8 +53,8 @@ def specific_force_at(f_cm, omega, alpha, r):
     body axes (m/s^2, rad/s, rad/s^2, m)."""
     omega, alpha = np.asarray(omega, dtype=float), np.asarray(alpha, dtype=float)
     r = np.broadcast_to(np.asarray(r, dtype=float), omega.shape)
-    return (np.asarray(f_cm, dtype=float) + np.cross(alpha, r)
-            + np.cross(omega, np.cross(omega, r)))
+    return (np.asarray(f_cm, dtype=float) + cross(alpha, r)
+            + cross(omega, cross(omega, r)))
 
 
 class Imu:

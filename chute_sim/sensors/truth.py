@@ -10,7 +10,17 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["PayloadTruth", "payload_truth"]
+__all__ = ["PayloadTruth", "payload_truth", "cross"]
+
+
+def cross(a, b) -> np.ndarray:
+    """Cross products of 3-vectors along the last axis (a, b broadcast): the products and
+    differences of ``np.cross`` in its order, so the same bits, without its generic
+    axis handling (~20 us a call on the few rows of one step, a dozen calls a step)."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
 
 
 class PayloadTruth:
@@ -29,7 +39,7 @@ class PayloadTruth:
         u, w = q[:, :3], q[:, 3:4]
         r = np.broadcast_to(np.asarray(r_body, dtype=float), u.shape)
         # v' = v + 2 u x (u x v + w v), the unit quaternion (u, w) applied to v
-        return self.position + r + 2.0 * np.cross(u, np.cross(u, r) + w * r)
+        return self.position + r + 2.0 * cross(u, cross(u, r) + w * r)
 
 
 def _ros(v):
