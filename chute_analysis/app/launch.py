@@ -551,13 +551,7 @@ def launch(case, out, *, mode="lockstep", rtf=None, domain_id=None, env=True,
                     print(f"chute launch: the {role} node exited ({p.returncode}); "
                           "the run goes on", file=sys.stderr)
             line = dyn.last_line
-            if line and line.get("acked"):
-                # every message of the run is delivered: the environment and the
-                # analysis may stop while the dynamics writes its summary and ends
-                for role in ("environment", "analysis"):
-                    if role in procs and procs[role].signalled is None:
-                        procs[role].ask_stop()
-            elif progress is not None and line and line is not shown:
+            if progress is not None and line and line is not shown and not line.get("acked"):
                 shown = line
                 progress(shown)
             dyn.wait_exit(0.02)
@@ -588,12 +582,12 @@ def launch(case, out, *, mode="lockstep", rtf=None, domain_id=None, env=True,
             codes["dynamics"] = procs["dynamics"].stop(sig)
             marks.setdefault("dynamics_exited", time.monotonic())
         # the dynamics has its messages acknowledged before it ends, so the environment
-        # and the analysis can stop together, and the recorder once they have
-        side = [r for r in ("environment", "analysis", "view") if r in procs]
-        for role in side:
-            procs[role].ask_stop(sig)
-        for role in side:
-            codes[role] = procs[role].wait()
+        # and the analysis can stop, and the recorder once they have. One at a time: a
+        # participant that leaves while another closes its own can hold that one in Fast
+        # DDS's delete_participant, which busy-waits for the discovery callback in flight
+        # (eProsima/Fast-DDS#6513: seconds, once for minutes, on this machine)
+        for role in (r for r in ("environment", "analysis", "view") if r in procs):
+            codes[role] = procs[role].stop(sig)
         marks["environment_analysis_stopped"] = time.monotonic()
         if rec is not None:
             codes["recorder"] = rec.stop(sig)

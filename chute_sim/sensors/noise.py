@@ -124,11 +124,26 @@ class ErrorProcess:
         self.turn_on = start[:n] * np.asarray(model.turn_on_bias)
         self.gm = start[n:] * sigma                      # stationary from the start
         self.rw = np.zeros(n)
+        self._ahead = None                # errors drawn, not yet served (count, axes)
+
+    AHEAD = 256
+    """Samples drawn at a time: a run takes a step's few samples at a time, and each draw
+    costs the generator call and two compiled recursions (~30 us) whatever its size."""
 
     def draw(self, count: int) -> np.ndarray:
         """The errors of the next ``count`` samples, (count, axes), u. The biases of a
         sample are those after its own step (the first sample's Gauss-Markov bias is one
-        step from the stationary start)."""
+        step from the stationary start). Served from errors drawn :attr:`AHEAD` samples
+        at a time: the same values however the samples are chunked."""
+        ahead = self._ahead
+        if ahead is None or len(ahead) < count:
+            more = self._generate(max(self.AHEAD, count - (0 if ahead is None else len(ahead))))
+            ahead = more if ahead is None else np.vstack([ahead, more])
+        out, self._ahead = ahead[:count], ahead[count:]
+        return out
+
+    def _generate(self, count: int) -> np.ndarray:
+        """The next ``count`` samples' errors from the generator and the held biases."""
         n = self.model.axes
         z = self.rng.standard_normal((count, 3 * n))
         # the recursions b_k = phi b_(k-1) + g z_k from the held biases: the same
