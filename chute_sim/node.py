@@ -465,7 +465,13 @@ class DynamicsNode(Node):
             while not stop:
                 t_ns = M.to_ns(sim.t)
                 self._publish(msgs.pose_messages(sim.t, sim.x))
-                # the last output time's messages go out while the answers are computed
+                # while the environment computes the answers: the sensors' messages of
+                # the step just taken (stamped up to this step's time, built here, not
+                # before the poses, so the two processes work at once) and the last
+                # output time's messages
+                if self.mode != "realtime":
+                    self._take_sensors()
+                    self._publish_sensors(t_ns)
                 self._publish_outputs(pending)
                 pending = None
                 env_present, need_canopy = self._graph()
@@ -502,9 +508,9 @@ class DynamicsNode(Node):
                 if sim.finished:
                     break
                 sim.step()
-                self._take_sensors()
                 self._publish_events(self._follow_stages())   # the stages it started, live
                 if self.mode == "realtime":
+                    self._take_sensors()
                     self._publish_outputs(pending)
                     pending = None
                     # each sensor message at its own time within the interval
@@ -516,10 +522,9 @@ class DynamicsNode(Node):
                             break
                         self.waiter.wait(min(left, 0.05))
                         drain(self._air_subs)
-                else:
-                    self._publish_sensors(M.to_ns(sim.t))
             self._publish_outputs(pending)
             pending = None
+            self._take_sensors()                # a step's, when stopped before its poses
             self._publish_sensors(None)         # the GNSS fixes still in their latency
             drain(self._air_subs)              # answers still queued are counted too
             if stop and not sim.finished:

@@ -708,6 +708,19 @@ def main(argv=None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return EXIT_INPUT
+    code = _run(args)
+    if argv is None and args.command == "launch":
+        # the command itself (not a caller of main): the graph is down, its folder
+        # committed and its threads daemons; end without the interpreter's teardown
+        # (~0.2 s of numba's LLVM finalisation after the scenario check)
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    return code
+
+
+def _run(args) -> int:
+    """The subcommand's handler; its errors as one line and an exit status."""
     try:
         return int(args.func(args) or 0)
     except (ConfigError, UserError) as exc:

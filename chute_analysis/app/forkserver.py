@@ -51,12 +51,29 @@ def _death_signal(parent: int) -> None:
         os.kill(os.getpid(), signal.SIGTERM)
 
 
+def _type_supports() -> None:
+    """Load the C type support of every message and service type the nodes use (rclpy
+    loads it at a type's first publisher or subscription, in each node otherwise)."""
+    from chute_common.ros import message_class
+    from chute_env.node import ANSWERS
+    from chute_sim.topics import TOPICS
+    classes = [importlib.import_module("std_srvs.srv").Trigger]
+    for msgtype in sorted({t.msgtype for t in TOPICS.values()} | set(ANSWERS.values())):
+        try:
+            classes.append(message_class(msgtype))
+        except (ImportError, AttributeError):       # tf2_msgs: not on PyPI, bags only
+            continue
+    for cls in classes:
+        cls.__class__.__import_type_support__()
+
+
 def preload(case: str | None) -> None:
     """Import the nodes and run each compiled kernel once (numba loads its cache at the
     first call): the state every node is forked from. A scenario that does not load is
     the launcher's to report; here it only costs the warm-up."""
     for name in PRELOAD:
         importlib.import_module(name)
+    _type_supports()
     if not case:
         return
     try:
@@ -143,4 +160,9 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    status = main()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    # its nodes have ended: no interpreter teardown (~0.3 s of numba's LLVM
+    # finalisation), which the launcher would wait for
+    os._exit(status)
