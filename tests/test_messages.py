@@ -522,6 +522,27 @@ def test_fast_sensor_and_transform_serializers_give_the_type_store_bytes(seed):
         [m.transform_stamped(t, "map", c, p, q) for c, p, q in children]))
 
 
+def test_the_recorders_tf_of_many_states_is_the_tf_of_each_state():
+    # the recorder builds /tf of a burst of /chute/state messages at once
+    # (StateFrames.tf_many); it must be the bytes of each message's own /tf
+    from chute_common.ros import joint_state_from_cdr
+    from chute_sim.transforms import StateFrames
+    rng = np.random.default_rng(5)
+    frames = StateFrames(7.25)
+    stamps, values, messages = [], [], []
+    for k in range(6):
+        v = rng.normal(size=32)
+        v[3:7] /= np.linalg.norm(v[3:7])
+        v[16:20] /= np.linalg.norm(v[16:20])
+        data = m.joint_state_bytes(0.0625 * k, [f"n{i}" for i in range(32)], v.tolist())
+        stamp, _, values_k = joint_state_from_cdr(data)
+        stamps.append(stamp)
+        values.append(values_k)
+        messages.append(m.deserialize(data, "sensor_msgs/msg/JointState"))
+    one_by_one = [frames.tf_message(msg)[1] for msg in messages]
+    assert frames.tf_many(stamps, values) == one_by_one
+
+
 def test_tf_message_round_trips_through_the_mcap_reader():
     """/tf's bytes read by an independent CDR decoder (mcap_ros2's, from the message
     definition text) carry the frames and poses."""

@@ -10,10 +10,12 @@ import pytest
 pytest.importorskip("rclpy")
 
 from geometry_msgs.msg import PoseStamped, TwistWithCovarianceStamped  # noqa: E402
+from sensor_msgs.msg import JointState  # noqa: E402
 from rclpy.serialization import deserialize_message, serialize_message  # noqa: E402
 
 from chute_common.errors import ConfigError  # noqa: E402
-from chute_common.ros import check_parameter, pose_from_cdr, twist_from_cdr  # noqa: E402
+from chute_common.ros import (check_parameter, joint_state_from_cdr, pose_from_cdr,  # noqa: E402
+                              twist_from_cdr)
 
 pytestmark = pytest.mark.ros
 
@@ -48,6 +50,26 @@ def test_a_wind_answer_read_from_its_bytes_is_the_one_rclpy_reads(frame):
     assert (stamp, got_frame, v) == (12_062_500_000, frame, (7.0, -1.25, 0.5))
 
 
+@pytest.mark.parametrize("names", [["r_O.x", "q1.w", "air3.up"], [], ["é", "a" * 9, "bb"]])
+def test_a_state_read_from_its_bytes_is_the_state_rclpy_reads(names):
+    m = JointState()
+    m.header.frame_id = "odd_frame"
+    m.header.stamp.sec, m.header.stamp.nanosec = 73, 312_500_000
+    m.name = names
+    m.position = [1.5 * k - 2.0 for k in range(len(names))]
+    m.velocity = [9.0]                                 # not read
+    data = serialize_message(m)
+    back = deserialize_message(data, JointState)
+    for _ in range(2):                                 # decoded, then the names reused
+        stamp, got_names, positions = joint_state_from_cdr(data)
+        assert stamp == 73_312_500_000
+        assert list(got_names) == list(back.name)
+        assert positions.tolist() == list(back.position)
+    # another name block of the same length is decoded, not taken for the last one
+    m.name = [n[::-1] for n in names]
+    assert list(joint_state_from_cdr(serialize_message(m))[1]) == m.name
+
+
 def test_bytes_that_are_no_message_are_a_value_error_not_a_crash():
     good = serialize_message(TwistWithCovarianceStamped())
     for data in (b"", b"\x00\x01\x00\x00", good[:40], b"\x00\x01\x00\x00" + b"\xff" * 20):
@@ -55,6 +77,12 @@ def test_bytes_that_are_no_message_are_a_value_error_not_a_crash():
             twist_from_cdr(data)
     with pytest.raises(ValueError):
         pose_from_cdr(serialize_message(PoseStamped())[:30])
+    js = JointState()
+    js.name, js.position = ["a", "b"], [1.0, 2.0]
+    whole = serialize_message(js)
+    for data in (b"", whole[:20], whole[:len(whole) - 30], b"\x00\x01\x00\x00" + b"\xff" * 20):
+        with pytest.raises(ValueError):
+            joint_state_from_cdr(data)
 
 
 def test_a_parameter_is_checked_against_its_default_type_and_range():

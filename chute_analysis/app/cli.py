@@ -743,10 +743,10 @@ def _main(argv) -> int:
         parser.print_help()
         return EXIT_INPUT
     code = _run(args)
-    if argv is None and args.command == "launch":
-        # the command itself (not a caller of main): the graph is down, its folder
-        # committed and its threads daemons; end without the interpreter's teardown
-        # (~0.2 s of numba's LLVM finalisation after the scenario check)
+    if _PROCESS and args.command == "launch":
+        # the graph is down, its folder committed and the launcher's threads daemons:
+        # end without the interpreter's teardown (~0.2 s after the scenario check's
+        # numba, measured), which a launch's caller would wait for
         sys.stdout.flush()
         sys.stderr.flush()
         os._exit(code)
