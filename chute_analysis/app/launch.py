@@ -49,6 +49,9 @@ DOMAIN_IDS = range(0, 233)          # what ROS 2 accepts at all (ports above 655
 RTF_RANGE = (0.01, 1000.0)          # the dynamics' real_time_factor parameter
 MODES = ("lockstep", "realtime", "free")     # chute_sim.node.MODES (not imported: rclpy)
 STOP_TIMEOUT_S = 10.0
+LINGER_S = 15.0     # how long the dynamics may take to exit once its summary is written
+_ACKED_CODES = {"complete": 0, "degraded": EXIT_DEGRADED, "failed": EXIT_FAILED,
+                "interrupted": EXIT_INTERRUPTED}
 RESEND_S = 0.25                     # a node still importing ignores SIGINT: resend
 NODE_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
@@ -533,6 +536,8 @@ def launch(case, out, *, mode="lockstep", rtf=None, domain_id=None, env=True,
         marks["nodes_started"] = time.monotonic()
         shown = None
         ready_by = time.monotonic() + 60.0
+        acked = None                # (status, time) once the dynamics said it is done
+        lingered = False
         while dyn.alive() and not stop:
             if not ready.exists() and time.monotonic() > ready_by:
                 raise RuntimeError("the recorder did not start within 60 s (see "
@@ -554,11 +559,25 @@ def launch(case, out, *, mode="lockstep", rtf=None, domain_id=None, env=True,
             if progress is not None and line and line is not shown and not line.get("acked"):
                 shown = line
                 progress(shown)
+            if acked is None and line and line.get("acked"):
+                acked = (line.get("status"), time.monotonic())
+            if (acked is not None and time.monotonic() - acked[1] > LINGER_S
+                    and (work / "dynamics_summary.json").exists()):
+                # its run is over and written down, yet the process does not end: Fast
+                # DDS can spin in delete_participant for minutes (eProsima/Fast-DDS#6513).
+                # Stop it; the run's result is the one it wrote.
+                lingered = True
+                break
             dyn.wait_exit(0.02)
         if stop:
             raise _Stopped()
+        if lingered:
+            dyn.stop(signal.SIGTERM)
+            marks["dynamics_stopped_lingering"] = time.monotonic()
+            print(f"chute launch: the dynamics node had not exited {LINGER_S:.0f} s after "
+                  "writing its summary; stopped it", file=sys.stderr)
         marks["dynamics_exited"] = time.monotonic()
-        rc = dyn.returncode
+        rc = _ACKED_CODES.get(acked[0], EXIT_FAILED) if lingered else dyn.returncode
         if rc != 0:
             status = "degraded" if rc == EXIT_DEGRADED else "failed"
             code = rc if rc in (EXIT_INPUT, EXIT_DEGRADED) else EXIT_FAILED
