@@ -742,6 +742,19 @@ def _main(argv) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return EXIT_INPUT
+    code = _run(args)
+    if _PROCESS and args.command == "launch":
+        # the graph is down, its folder committed and the launcher's threads daemons:
+        # end without the interpreter's teardown (~0.2 s after the scenario check's
+        # numba, measured), which a launch's caller would wait for
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    return code
+
+
+def _run(args) -> int:
+    """The subcommand's handler; its errors as one line and an exit status."""
     try:
         return int(args.func(args) or 0)
     except (ConfigError, UserError) as exc:

@@ -4,9 +4,9 @@
 recorder, the environment node, the analysis node and the dynamics node each run in
 their own process (a real graph over DDS), on a fresh ``ROS_DOMAIN_ID`` (locked, so
 parallel launches never share one) with localhost-only discovery unless asked
-otherwise. The recorder starts at once; the environment, the analysis and the dynamics
-are forked by the fork server (:mod:`chute_analysis.app.forkserver`), which has
-imported them and loaded the compiled model while the scenario was checked here. The
+otherwise. Every node, the recorder first, is forked by the fork server
+(:mod:`chute_analysis.app.forkserver`), which has imported them and loaded the compiled
+model while the scenario was checked here. The
 dynamics starts its run only when every listener, the recorder first, is matched. Stop order
 when the run ends or on Ctrl-C / SIGTERM (at any moment, start-up included): dynamics,
 then environment and analysis together, recorder last, so the bag is complete and
@@ -49,6 +49,9 @@ DOMAIN_IDS = range(0, 233)          # what ROS 2 accepts at all (ports above 655
 RTF_RANGE = (0.01, 1000.0)          # the dynamics' real_time_factor parameter
 MODES = ("lockstep", "realtime", "free")     # chute_sim.node.MODES (not imported: rclpy)
 STOP_TIMEOUT_S = 10.0
+LINGER_S = 15.0     # how long the dynamics may take to exit once its summary is written
+_ACKED_CODES = {"complete": 0, "degraded": EXIT_DEGRADED, "failed": EXIT_FAILED,
+                "interrupted": EXIT_INTERRUPTED}
 RESEND_S = 0.25                     # a node still importing ignores SIGINT: resend
 NODE_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
@@ -347,11 +350,11 @@ class _ForkServer:
     def alive(self) -> bool:
         return self.proc.poll() is None
 
-    def wait_ready(self, stop, timeout=60.0) -> None:
+    def wait_ready(self, timeout=60.0) -> None:
+        """Wait until the server has preloaded (a stop waits too: the recorder is forked
+        from it, and a stopped run still leaves its bag)."""
         end = time.monotonic() + timeout
         while not self.ready.wait(0.02):
-            if stop:
-                raise _Stopped()
             if time.monotonic() > end:
                 raise RuntimeError("the node fork server did not start within 60 s (see "
                                    "logs/forkserver.log)")
@@ -490,13 +493,14 @@ def launch(case, out, *, mode="lockstep", rtf=None, domain_id=None, env=True,
         return procs[role]
 
     try:
-        # the recorder is no fork: it starts at once, beside the server's preload
-        procs["recorder"] = _Proc("recorder", node_command("recorder", params("recorder", {
-            "bag_path": str(work / "bag"), "storage": storage, "ready_file": str(ready),
-            "stats_file": str(logs / "recorder.json")})), penv, logs / "recorder.log")
-        _write_pids(work, procs, server)
-        server.wait_ready(stop)
+        # the recorder is forked too: a process of its own would import rclpy, numpy and
+        # the bag writer (~1.4 s of CPU) beside the server's preload on a 2-core machine
+        server.wait_ready()
         marks["forkserver_ready"] = time.monotonic()
+        fork("recorder", {"bag_path": str(work / "bag"), "storage": storage,
+                          "ready_file": str(ready), "stats_file": str(logs / "recorder.json")})
+        if stop:
+            raise _Stopped()
         wait_nodes = ["chute_recorder"]
         if view_port is not None:
             procs["view"] = _Proc("view", [sys.executable, "-m", "chute_analysis.app.cli", "view",
@@ -532,6 +536,8 @@ def launch(case, out, *, mode="lockstep", rtf=None, domain_id=None, env=True,
         marks["nodes_started"] = time.monotonic()
         shown = None
         ready_by = time.monotonic() + 60.0
+        acked = None                # (status, time) once the dynamics said it is done
+        lingered = False
         while dyn.alive() and not stop:
             if not ready.exists() and time.monotonic() > ready_by:
                 raise RuntimeError("the recorder did not start within 60 s (see "
@@ -550,20 +556,28 @@ def launch(case, out, *, mode="lockstep", rtf=None, domain_id=None, env=True,
                     print(f"chute launch: the {role} node exited ({p.returncode}); "
                           "the run goes on", file=sys.stderr)
             line = dyn.last_line
-            if line and line.get("acked"):
-                # every message of the run is delivered: the environment and the
-                # analysis may stop while the dynamics writes its summary and ends
-                for role in ("environment", "analysis"):
-                    if role in procs and procs[role].signalled is None:
-                        procs[role].ask_stop()
-            elif progress is not None and line and line is not shown:
+            if progress is not None and line and line is not shown and not line.get("acked"):
                 shown = line
                 progress(shown)
+            if acked is None and line and line.get("acked"):
+                acked = (line.get("status"), time.monotonic())
+            if (acked is not None and time.monotonic() - acked[1] > LINGER_S
+                    and (work / "dynamics_summary.json").exists()):
+                # its run is over and written down, yet the process does not end: Fast
+                # DDS can spin in delete_participant for minutes (eProsima/Fast-DDS#6513).
+                # Stop it; the run's result is the one it wrote.
+                lingered = True
+                break
             dyn.wait_exit(0.02)
         if stop:
             raise _Stopped()
+        if lingered:
+            dyn.stop(signal.SIGTERM)
+            marks["dynamics_stopped_lingering"] = time.monotonic()
+            print(f"chute launch: the dynamics node had not exited {LINGER_S:.0f} s after "
+                  "writing its summary; stopped it", file=sys.stderr)
         marks["dynamics_exited"] = time.monotonic()
-        rc = dyn.returncode
+        rc = _ACKED_CODES.get(acked[0], EXIT_FAILED) if lingered else dyn.returncode
         if rc != 0:
             status = "degraded" if rc == EXIT_DEGRADED else "failed"
             code = rc if rc in (EXIT_INPUT, EXIT_DEGRADED) else EXIT_FAILED
@@ -587,12 +601,12 @@ def launch(case, out, *, mode="lockstep", rtf=None, domain_id=None, env=True,
             codes["dynamics"] = procs["dynamics"].stop(sig)
             marks.setdefault("dynamics_exited", time.monotonic())
         # the dynamics has its messages acknowledged before it ends, so the environment
-        # and the analysis can stop together, and the recorder once they have
-        side = [r for r in ("environment", "analysis", "view") if r in procs]
-        for role in side:
-            procs[role].ask_stop(sig)
-        for role in side:
-            codes[role] = procs[role].wait()
+        # and the analysis can stop, and the recorder once they have. One at a time: a
+        # participant that leaves while another closes its own can hold that one in Fast
+        # DDS's delete_participant, which busy-waits for the discovery callback in flight
+        # (eProsima/Fast-DDS#6513: seconds, once for minutes, on this machine)
+        for role in (r for r in ("environment", "analysis", "view") if r in procs):
+            codes[role] = procs[role].stop(sig)
         marks["environment_analysis_stopped"] = time.monotonic()
         if rec is not None:
             codes["recorder"] = rec.stop(sig)
