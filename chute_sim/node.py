@@ -39,7 +39,7 @@ from chute_sim.air_input import CANOPY, ENVIRONMENT_NODE, PAYLOAD, AirInput
 from chute_sim.outputs import write_summary
 from chute_sim.scenario import load_scenario
 from chute_sim.sensors.suite import TOPICS as SENSOR_TOPICS
-from chute_sim.simulate import NumericalFault, Records, Simulation
+from chute_sim.simulate import NumericalFault, Records, Simulation, stretch_fault
 from chute_sim.summary import summarize
 from chute_sim.topics import TOPICS, DynamicsMessages, describe_state
 
@@ -148,6 +148,7 @@ class DynamicsNode(Node):
         self._next_own_spin = 0.0
         self.wait_s = 0.0               # wall time spent waiting for air data
         self.records = Records()
+        self._line_lengths = []         # Ls at each record, m (the elastic domain's check)
         self._degraded = False          # lockstep after a missed answer: no waiting
         self._canopy_source = False
         self._env_present = False
@@ -492,6 +493,7 @@ class DynamicsNode(Node):
                     ev = sim.evaluate()
                     pending = (_Snapshot(sim), ev)
                     self.records.add(sim.t, sim.x, ev, sim.air_enu)
+                    self._line_lengths.append(ev.line_length_m)
                     next_out += interval
                 if progress and sim.t >= next_progress:
                     wall = time.monotonic() - self._wall0
@@ -536,11 +538,18 @@ class DynamicsNode(Node):
                 self._events.append(f"{sim.end_reason} at {sim.t:.3f} s")
                 self._publish([("/chute/events", msgs.event(sim.t, sim.end_reason,
                                                              **describe_state(sim.x)))])
+                fault = stretch_fault(sim, self.records.t, self.records.riser_length,
+                                      self._line_lengths)
+                if fault:                   # springs too soft: not a complete run
+                    status, code, self.fault = "failed", EXIT_FAILED, fault
+                    self._events.append("numerical fault")
+                    self.get_logger().error(fault)
+                    self._publish([("/chute/events", msgs.event(sim.t, "fault", message=fault))])
                 verdict = self.air.verdict(no_source=not self._ever_source,
                                            timeouts=self._timeouts,
                                            first_timeout_s=self._first_timeout,
                                            source_lost_s=self._source_lost)
-                if verdict:
+                if verdict and not fault:
                     status, code, self.fault = "degraded", EXIT_DEGRADED, verdict
                     self.get_logger().error(verdict)
         except NumericalFault as exc:

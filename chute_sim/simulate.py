@@ -619,12 +619,52 @@ def run(scenario, *, progress=None, on_chunk=None, integrator=None):
             parts.append((chunk, k, m))
             send(chunk, (k, m))
         sim.check()
+        _check_stretch(sim, parts)
     except (NumericalFault, KeyboardInterrupt) as exc:
         # keep what was recorded: the caller writes it and says why the run stopped
         exc.simulation, exc.records = sim, _records(parts)
         exc.wall_time_s = time.perf_counter() - start
         raise
     return sim, _records(parts), time.perf_counter() - start
+
+
+STRETCH_DOMAIN = 2.0
+"""The longest a riser or the suspension lines may become, in units of their unstretched
+length, before a run is said to have left the elastic model's domain (textile risers and
+lines break below 1.3; the report's springs stretch them about 7 % under the weight)."""
+
+
+def stretch_fault(sim, t, riser_length, line_length) -> str | None:
+    """Why an elastic run left its model's domain, or None: the riser or the lines
+    stretched past :data:`STRETCH_DOMAIN` times their unstretched length at one of the
+    output times ``t`` (s; ``riser_length``, ``line_length`` m at each). Springs too soft
+    for the load do that: a line spring of 1e-5 N/m stretched CHUTER's lines to 5e8 m in
+    the first step, the payload 'reached the water' at t = 8e-21 s and the run ended
+    complete. The batch run and the dynamics node both ask."""
+    model = sim.model
+    if model.kind == RIGID or getattr(sim, "staging", None) is not None:
+        return None                 # a staged run's lengths change with its stages
+    for values, length, what, key in (
+            (riser_length, model.l2, "riser", "riser.spring_N_m"),
+            (line_length, model.ls0, "suspension lines", "parachute.line_spring_N_m")):
+        values = np.asarray(values, dtype=float)
+        bad = np.flatnonzero(~(values <= STRETCH_DOMAIN * length))
+        if len(bad):
+            i = int(bad[0])
+            return (f"the {what} stretched to {values[i]:.6g} m at t = {float(t[i]):.6g} s, "
+                    f"more than {STRETCH_DOMAIN:g} times their unstretched {length:.6g} m: "
+                    f"the elastic model has left its domain ({key} too soft for the load?)")
+    return None
+
+
+def _check_stretch(sim, parts) -> None:
+    """:func:`stretch_fault` over a batch run's chunks, raised as NumericalFault."""
+    for c, _, m in parts:
+        fault = stretch_fault(sim, c.rec_t[:m], c.rec_info[:m, S.I_RISER_LENGTH],
+                              c.rec_info[:m, S.I_LINE_LENGTH])
+        if fault:
+            sim.fault = fault
+            raise NumericalFault(fault)
 
 
 def _chunk_results(c, k, m, wall_s):

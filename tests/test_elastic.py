@@ -10,6 +10,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from chute_analysis.app.cli import main
+from chute_sim.core import state as S
 from chute_sim.dynamics import Model
 from chute_sim.frames import euler_from_quat, quat_to_dcm
 from chute_sim.riser import ElasticRates
@@ -382,3 +383,23 @@ def test_riser_loads_count_slack_intervals_and_take_the_first_peak_after_each():
     assert loads.snatch_peaks_N[1] == (1.5, 4.0e5)
     assert loads.max_snatch_N(5.0) == pytest.approx(1.0e6, rel=1e-12)
     assert RiserLoads().max_snatch_N(7.0) == 7.0       # no slack: the largest tension
+
+
+def test_springs_too_soft_end_the_run_failed_not_complete():
+    """CHUTER's quasi-static lines with a 1e-5 N/m line spring from an unstressed start
+    stretch to ~5e8 m in the first step, and the payload 'reached the water' at
+    t = 8e-21 s; that run used to end complete. It is a numerical fault naming the lines.
+    The shipped elastic cases (report springs, ~7 % stretch under the weight) stay far
+    inside the bound: test_golden runs them to the water."""
+    from chute_sim.simulate import STRETCH_DOMAIN, NumericalFault, run
+    sc = scenario_from("cases/main_pendulum_elastic",
+                       parachute={"line_spring_N_m": 1.0e-5},
+                       riser={"elastic_model": "chuter", "initial_stretch": "unstressed"})
+    with pytest.raises(NumericalFault, match="suspension lines stretched to .* more than 2 "
+                                             "times their unstretched"):
+        run(sc)
+    sim, records, _ = run(scenario_from("cases/main_pendulum_elastic",
+                                        integration={"t_max_s": 10.0}))
+    stretch = max(np.max(records.info[:, S.I_LINE_LENGTH]) / sim.model.ls0,
+                  np.max(records.riser_length) / sim.model.l2)
+    assert 1.0 < stretch < 0.6 * STRETCH_DOMAIN      # a real run is stretched, far from it
