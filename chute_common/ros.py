@@ -18,6 +18,7 @@ import os
 import signal
 import struct
 import sys
+import threading
 
 import numpy as np
 from rclpy.parameter import Parameter
@@ -290,6 +291,11 @@ def joint_state_from_cdr(data) -> tuple:
     return sec * 1_000_000_000 + nsec, names, positions
 
 
+TEARDOWN_S = 3.0
+"""The longest a node's process waits for rclpy to destroy its node and participant once
+everything it keeps is closed (it normally takes well under 0.5 s)."""
+
+
 def run_node(program: str, build, loop, args=None, input_errors=()) -> int:
     """A node's process: init rclpy, build the node, run ``loop(node, stop)`` until it
     returns (SIGINT/SIGTERM set ``stop``), then close and destroy everything, and end
@@ -322,11 +328,20 @@ def run_node(program: str, build, loop, args=None, input_errors=()) -> int:
             close = getattr(node, "close", None)
             if close is not None:
                 close()
+        sys.stdout.flush()
+        sys.stderr.flush()
+        # What the node keeps is closed and flushed now; destroying its DDS participant is
+        # only a courtesy to the graph, and Fast DDS can spin in delete_participant for
+        # seconds, once for minutes, when another participant leaves or dies at that
+        # moment (eProsima/Fast-DDS#6513). The process ends with its status regardless
+        # TEARDOWN_S after this point.
+        watchdog = threading.Timer(TEARDOWN_S, os._exit, args=(int(code),))
+        watchdog.daemon = True
+        watchdog.start()
+        if node is not None:
             helper = getattr(node, "input", None)
             if helper is not None:
                 helper.destroy_node()
             node.destroy_node()
         rclpy.try_shutdown()
-        sys.stdout.flush()
-        sys.stderr.flush()
     os._exit(int(code))

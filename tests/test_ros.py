@@ -97,3 +97,32 @@ def test_a_parameter_is_checked_against_its_default_type_and_range():
     with pytest.raises(ConfigError, match="must be true or false"):
         check_parameter("progress", 1, False)
     assert check_parameter("wait_for_nodes", ("a", "b"), [""]) == ["a", "b"]
+
+
+def test_a_node_whose_teardown_hangs_still_ends_with_its_status(tmp_path):
+    """Fast DDS can spin in delete_participant for minutes (eProsima/Fast-DDS#6513). Once
+    a node's work is closed, run_node ends the process TEARDOWN_S later whatever the
+    teardown does, with the loop's status: here a node whose destroy_node sleeps 60 s,
+    and whose close() wrote its file first."""
+    import os
+    import subprocess
+    import sys
+    import time
+    code = f"""
+import time
+from chute_common.ros import run_node
+class Node:
+    def close(self):
+        open({str(tmp_path / 'closed')!r}, 'w').write('yes')
+    def destroy_node(self):
+        time.sleep(60)
+run_node('hang', Node, lambda node, stop: 7)
+"""
+    env = dict(os.environ, ROS_DOMAIN_ID="197", ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    t0 = time.monotonic()
+    proc = subprocess.run([sys.executable, "-c", code], env=env, timeout=50)
+    took = time.monotonic() - t0
+    from chute_common.ros import TEARDOWN_S
+    assert proc.returncode == 7
+    assert (tmp_path / "closed").read_text() == "yes"
+    assert TEARDOWN_S <= took < TEARDOWN_S + 20.0     # the start-up (rclpy import) included
