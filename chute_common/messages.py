@@ -369,19 +369,24 @@ def diagnostic_array(t_s: float, statuses: Iterable[tuple]) -> Any:
     KeyValue = _T["diagnostic_msgs/msg/KeyValue"]
     out = []
     for level, name, message, hardware_id, values in statuses:
-        if level not in DIAGNOSTIC_LEVELS:
-            raise ValueError(f"diagnostic status {name!r}: level = {level!r} "
-                             f"(must be one of {', '.join(DIAGNOSTIC_LEVELS)})")
-        pairs = []
-        for key, value in values.items():
-            if not isinstance(key, str) or not isinstance(value, str):
-                raise TypeError(f"diagnostic status {name!r}: {key!r}: {value!r} "
-                                "(keys and values must be str)")
-            pairs.append(KeyValue(key=key, value=value))
+        number, pairs = _checked_status(level, name, values)
         out.append(_T["diagnostic_msgs/msg/DiagnosticStatus"](
-            level=DIAGNOSTIC_LEVELS[level], name=name, message=message,
-            hardware_id=hardware_id, values=pairs))
+            level=number, name=name, message=message, hardware_id=hardware_id,
+            values=[KeyValue(key=k, value=v) for k, v in pairs]))
     return _T["diagnostic_msgs/msg/DiagnosticArray"](header=_header(t_s, ""), status=out)
+
+
+def _checked_status(level: str, name: str, values: dict) -> tuple[int, list]:
+    """A diagnostic status's level number and its (key, value) pairs, checked."""
+    if level not in DIAGNOSTIC_LEVELS:
+        raise ValueError(f"diagnostic status {name!r}: level = {level!r} "
+                         f"(must be one of {', '.join(DIAGNOSTIC_LEVELS)})")
+    pairs = list(values.items())
+    for key, value in pairs:
+        if not isinstance(key, str) or not isinstance(value, str):
+            raise TypeError(f"diagnostic status {name!r}: {key!r}: {value!r} "
+                            "(keys and values must be str)")
+    return DIAGNOSTIC_LEVELS[level], pairs
 
 
 # --- markers -----------------------------------------------------------------------------
@@ -760,20 +765,15 @@ def diagnostic_array_bytes(t_s: float, statuses: Iterable[tuple]) -> bytes:
     c.align(4)
     c.raw(struct.pack("<I", len(statuses)))
     for level, name, message, hardware_id, values in statuses:
-        if level not in DIAGNOSTIC_LEVELS:
-            raise ValueError(f"diagnostic status {name!r}: level = {level!r} "
-                             f"(must be one of {', '.join(DIAGNOSTIC_LEVELS)})")
-        c.raw(struct.pack("<B", DIAGNOSTIC_LEVELS[level]))
+        number, pairs = _checked_status(level, name, values)
+        c.raw(struct.pack("<B", number))
         for text in (name, message, hardware_id):
             if not isinstance(text, str):
                 raise TypeError(f"diagnostic status {name!r}: {text!r} (must be a str)")
             c.string(text.encode())
         c.align(4)
-        c.raw(struct.pack("<I", len(values)))
-        for key, value in values.items():
-            if not isinstance(key, str) or not isinstance(value, str):
-                raise TypeError(f"diagnostic status {name!r}: {key!r}: {value!r} "
-                                "(keys and values must be str)")
+        c.raw(struct.pack("<I", len(pairs)))
+        for key, value in pairs:
             c.string(key.encode())
             c.string(value.encode())
     return c.done()
