@@ -9,12 +9,12 @@ loop's finiteness checks report, instead of a Python exception in the middle of 
 The cache lives in a folder keyed by a hash of the source files kernels can depend on,
 not beside each source: numba checks only a kernel's own file, so a kernel calling another
 file's kernel (or reading its module constants) would otherwise keep stale machine code
-after that file changed (numba issue 1833). The key covers every file of the packages
-below the analysis (chute_common, chute_env, chute_sim) and the files of chute_analysis
-that define kernels (they import this module); the layer rule (tests/test_layout.py)
-keeps the lower packages from importing the analysis, so an edit of the analysis, the
-studies or the command line leaves the cache valid. Default ``$XDG_CACHE_HOME/chute/numba/<checkout>/<key>`` (``~/.cache``),
-``<checkout>`` a hash of the installed sources' folder; a ``NUMBA_CACHE_DIR`` set by the
+after that file changed (numba issue 1833). The key covers every file that defines a
+kernel (``@jit``) and every chute module those files import, transitively, with the
+packages' ``__init__`` files (:func:`_kernel_sources`): a kernel can only reach names its
+module imports. An edit of a node, the recorder, a message packer, the studies or the
+command line leaves the cache valid; an edit of the physics recompiles it. Default
+``$XDG_CACHE_HOME/chute/numba/<checkout>/<key>`` (``~/.cache``), ``<checkout>`` a hash of the installed sources' folder; a ``NUMBA_CACHE_DIR`` set by the
 user is the parent instead.
 
 Only the newest few source keys of the same checkout are kept (another checkout's cache,
@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import re
 import shutil
 import sys
 from pathlib import Path
@@ -43,17 +44,55 @@ _UPPER = ("chute_analysis",)        # only its files that define kernels
 _KEEP = 3                   # cache folders kept: this key's and the two newest others
 
 
-def _source_key() -> str:
-    """Hash of the .py files kernels can depend on (names and bytes), 16 hex digits."""
-    root = Path(__file__).resolve().parents[1]
+_KERNEL = re.compile(rb"^[ \t]*@jit\b", re.M)
+_IMPORT = re.compile(rb"^[ \t]*(?:from[ \t]+(chute_\w+(?:\.\w+)*)[ \t]+import[ \t]+"
+                     rb"(\([^)]*\)|[^\n#]+)|import[ \t]+(chute_\w+(?:\.\w+)*))", re.M)
+
+
+def _module_file(root: Path, dotted: str):
+    """The file of module ``dotted`` under root (a module or a package), or None."""
+    base = root.joinpath(*dotted.split("."))
+    for path in (base.with_suffix(".py"), base / "__init__.py"):
+        if path.is_file():
+            return path
+    return None
+
+
+def _kernel_sources(root: Path) -> list:
+    """The files kernels can depend on: every file that defines one (``@jit``), and what
+    those import from the chute packages, transitively (a kernel can read only names its
+    module imports), with the packages' ``__init__`` files on the way."""
+    files = {p: p.read_bytes() for pkg in (*_PACKAGES, *_UPPER) for p in (root / pkg).rglob("*.py")}
+    todo = [p for p, data in files.items() if _KERNEL.search(data)]
+    seen = set()
+    while todo:
+        path = todo.pop()
+        if path in seen or path not in files:
+            continue
+        seen.add(path)
+        rel = path.relative_to(root).parts
+        for k in range(1, len(rel)):                    # the packages it lives in
+            todo.append(root.joinpath(*rel[:k], "__init__.py"))
+        for frm, names, plain in _IMPORT.findall(files[path]):
+            dotted = (frm or plain).decode()
+            mod = _module_file(root, dotted)
+            if mod is not None:
+                todo.append(mod)
+            for name in re.findall(rb"\w+", names.split(b" as ")[0] if b"(" not in names else names):
+                sub = _module_file(root, f"{dotted}.{name.decode()}")   # a submodule
+                if sub is not None:
+                    todo.append(sub)
+    return sorted(seen)
+
+
+def _source_key(root: Path | None = None) -> str:
+    """Hash of the .py files kernels can depend on (:func:`_kernel_sources`: names and
+    bytes), 16 hex digits; ``root``: the sources' folder (default: these)."""
+    root = Path(__file__).resolve().parents[1] if root is None else root
     digest = hashlib.sha256()
-    for pkg in (*_PACKAGES, *_UPPER):
-        for path in sorted((root / pkg).rglob("*.py")):
-            data = path.read_bytes()
-            if pkg in _UPPER and b"chute_common.jit" not in data:
-                continue
-            digest.update(path.relative_to(root).as_posix().encode())
-            digest.update(data)
+    for path in _kernel_sources(root):
+        digest.update(path.relative_to(root).as_posix().encode())
+        digest.update(path.read_bytes())
     return digest.hexdigest()[:16]
 
 

@@ -2,6 +2,7 @@
 the ways a run can stop short, and the records a batch run leaves."""
 from __future__ import annotations
 
+from pathlib import Path
 import numpy as np
 import pytest
 
@@ -105,3 +106,33 @@ print(float(f(np.arange(3.0))), 'scipy.linalg' in sys.modules)
     first, second = out.stdout.split("\n")[:2]
     assert first == "True False"
     assert second == "5.0 True"
+
+
+def test_the_cache_key_covers_what_kernels_import_and_nothing_above_them(tmp_path):
+    """The numba cache folder is keyed by the files kernels can reach: a file defining a
+    kernel, a module such a file imports (constants, other kernels) and the packages'
+    __init__ files; a node, the recorder or a message packer is not among them, so editing
+    one does not recompile 60-220 s of kernels. Checked on a copy of the sources: the key
+    changes with a constant a kernel imports and not with the dynamics node."""
+    import shutil
+
+    from chute_common import jit as J
+    root = Path(J.__file__).resolve().parents[1]
+    for pkg in ("chute_common", "chute_env", "chute_sim", "chute_analysis"):
+        shutil.copytree(root / pkg, tmp_path / pkg, ignore=shutil.ignore_patterns("__pycache__"))
+    names = {p.relative_to(tmp_path).as_posix() for p in J._kernel_sources(tmp_path)}
+    # a kernel's file, a module of constants it imports, a package __init__ on the way
+    assert {"chute_sim/core/loop.py", "chute_sim/core/parameters.py", "chute_sim/core/state.py",
+            "chute_env/air_field.py", "chute_sim/sensors/sampling.py",
+            "chute_sim/core/__init__.py", "chute_analysis/stability/chart.py"} <= names
+    assert not names & {"chute_sim/node.py", "chute_sim/recorder.py", "chute_sim/topics.py",
+                        "chute_common/messages.py", "chute_analysis/app/cli.py"}
+
+    def key():
+        return J._source_key(tmp_path)
+    k0 = key()
+    (tmp_path / "chute_sim/node.py").write_text("# edited\n" + (tmp_path / "chute_sim/node.py").read_text())
+    assert key() == k0
+    params = tmp_path / "chute_sim/core/parameters.py"
+    params.write_text(params.read_text() + "\nEXTRA = 1\n")
+    assert key() != k0
