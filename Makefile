@@ -27,6 +27,7 @@ demo: venv
 
 bench: venv
 	$(PY) bench/run.py
+	$(PY) bench/graph_floor.py
 	$(PY) bench/elastic.py --skip-convergence
 	$(PY) bench/canopy.py
 	$(PY) bench/sensors.py

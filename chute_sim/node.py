@@ -36,6 +36,7 @@ from chute_common.ros import (PARAMETER, SetParametersResult, Waiter, declare, d
                               message_class, qos_profile, run_node, twist_from_cdr)
 
 from chute_sim.air_input import CANOPY, ENVIRONMENT_NODE, PAYLOAD, AirInput
+from chute_sim.feed import FEED_TOPICS, FeedWriter
 from chute_sim.outputs import write_summary
 from chute_sim.scenario import load_scenario
 from chute_sim.sensors.suite import TOPICS as SENSOR_TOPICS
@@ -74,6 +75,11 @@ PARAMETERS = {
     "summary_path": dict(default="", read_only=True,
                          description="Write the run's summary JSON here at the end (empty: "
                                      "do not)."),
+    "feed_path": dict(default="", read_only=True,
+                      description="Also append the messages of the feed's topics "
+                                  "(chute_sim.feed.FEED_TOPICS) to this new file, for a "
+                                  "recorder reading it (chute launch); empty: do not. A "
+                                  "subscriber on those topics is then not waited for."),
     "progress": dict(default=False,
                      description="Print a progress line to stdout every simulated second, "
                                  "and one when every message is acknowledged."),
@@ -145,6 +151,13 @@ class DynamicsNode(Node):
         if self.sim.staging is not None:
             self._serve_command_services()
         self.air = AirInput(self.scenario.air_input, self.scenario.environment)
+        self.feed = None                # the recorder's feed (chute_sim.feed), if asked for
+        if self.params["feed_path"]:
+            try:
+                self.feed = FeedWriter(self.params["feed_path"])
+            except OSError as exc:
+                raise ConfigError(PARAMETER, "feed_path", self.params["feed_path"],
+                                  f"a new file in an existing folder ({exc.strerror})") from None
         self._next_own_spin = 0.0
         self.wait_s = 0.0               # wall time spent waiting for air data
         self.records = Records()
@@ -246,9 +259,14 @@ class DynamicsNode(Node):
 
     # -- output ----------------------------------------------------------------------
     def _publish(self, items):
+        feed = self.feed
         for topic, data in items:
             self.pubs[topic].publish(data)
             self.published[topic] += 1
+            if feed is not None:
+                feed.add(topic, data)
+        if feed is not None:
+            feed.flush()
 
     def _publish_sensors(self, until_ns, rtf=None, stop=None) -> None:
         """Publish the sensors' messages due by ``until_ns`` (all with None); in realtime
@@ -264,8 +282,14 @@ class DynamicsNode(Node):
                     drain(self._air_subs)
             self.pubs[topic].publish(data)
             self.published[topic] += 1
+            if self.feed is not None:
+                self.feed.add(topic, data)
+                if rtf is not None:
+                    self.feed.flush()
             k += 1
         del queue[:k]
+        if self.feed is not None:
+            self.feed.flush()
 
     def _take_sensors(self) -> None:
         """The sensors' messages of the steps just taken, queued in publication order."""
@@ -314,7 +338,10 @@ class DynamicsNode(Node):
             self._command_executor.spin_once(timeout_sec=0.0)
 
     def close(self) -> None:
-        """The command services' node goes with the node (chute_common.ros.run_node)."""
+        """The command services' node and the feed go with the node
+        (chute_common.ros.run_node)."""
+        if self.feed is not None:
+            self.feed.close()
         if self._command_executor is not None:
             self._command_executor.shutdown(timeout_sec=0.0)
             self.commands.destroy_node()
@@ -358,10 +385,11 @@ class DynamicsNode(Node):
         """What still keeps the run from starting (empty when it may start)."""
         missing = []
         subscribed = set()
+        fed = FEED_TOPICS if self.feed is not None else ()
         for name, pub in self.pubs.items():
             infos = self.get_subscriptions_info_by_topic(name)
             subscribed |= {i.node_name for i in infos}
-            if name != "/clock" and (pub.get_subscription_count() == 0
+            if name != "/clock" and name not in fed and (pub.get_subscription_count() == 0
                                      or pub.get_subscription_count() < len(infos)):
                 missing.append(name)
         # a node may take its subscriptions on a helper node named <name>_input
@@ -581,6 +609,8 @@ class DynamicsNode(Node):
         end = time.monotonic() + 2.0
         for pub in self.pubs.values():
             pub.wait_for_all_acked(rclpy.duration.Duration(seconds=max(0.0, end - time.monotonic())))
+        if self.feed is not None:
+            self.feed.flush()
         self.monotonic["acked"] = time.monotonic()
         if self.params["progress"]:         # a launcher may stop the other nodes now
             with contextlib.suppress(OSError):

@@ -11,6 +11,12 @@ message, with the QoS its publishers offer as the graph reports them (as Jazzy's
 ``ros2 bag record`` stores it). The bag is flushed every 0.5 s and closed on SIGINT
 or SIGTERM; see docs/reliability.md for what a SIGKILL leaves.
 
+With ``feed_path`` (``chute launch`` sets it) the dynamics node's high-rate topics
+(:data:`chute_sim.feed.FEED_TOPICS`) come from the feed file the dynamics appends them to,
+not over DDS, where their delivery to this one reader was most of the lockstep graph's CPU
+(:mod:`chute_sim.feed`); the same bytes, logged the same way, read to the file's end when
+the recorder closes.
+
 ``/tf`` and ``/tf_static`` are not on the wire (no tf2 message package exists for rclpy on
 PyPI): the recorder writes them itself, ``/tf`` from each ``/chute/state`` it records
 (:class:`chute_sim.transforms.StateFrames`, the scenario from ``/chute/scenario``) and
@@ -26,6 +32,7 @@ import time
 from pathlib import Path
 
 from chute_sim.bag import BagWriter
+from chute_sim.feed import FEED_TOPICS, FeedReader
 from chute_sim.topics import TOPICS
 
 __all__ = ["log_time_ns", "RECORD_PATTERN", "PARAMETERS", "graph_qos", "main"]
@@ -39,6 +46,10 @@ PARAMETERS = {
                                    "for it)."),
     "stats_file": dict(default="", read_only=True,
                        description="Write message counts here when closing."),
+    "feed_path": dict(default="", read_only=True,
+                      description="Take the feed's topics (chute_sim.feed.FEED_TOPICS) from "
+                                  "this file, which the dynamics node writes, instead of "
+                                  "subscribing to them; empty: subscribe to every topic."),
 }
 """Every parameter of the node (docs/interfaces.md): default, range, description."""
 
@@ -123,10 +134,16 @@ def main(args=None) -> int:
             # it is here (or the recorder closes): DDS keeps no order across topics
             self.scenario_seen = False
             self.held = []                  # (topic, bytes)
+            # the dynamics' own high-rate topics from its feed file, not over DDS
+            self.feed = FeedReader(params["feed_path"]) if params["feed_path"] else None
             # the scenario first, so a burst taken at once (drain) starts with it
             for t in sorted(TOPICS.values(), key=lambda t: t.name != "/chute/scenario"):
                 if t.publisher == "recorder":
                     continue                # written here (/tf, /tf_static)
+                if self.feed is not None and t.name in FEED_TOPICS:
+                    self.types[t.name], self.qos[t.name] = t.msgtype, t.qos
+                    self.counts[t.name] = 0
+                    continue
                 self._subscribe(t.name, t.msgtype, t.qos)
             self._listen()
             ready = params["ready_file"]
@@ -169,6 +186,9 @@ def main(args=None) -> int:
             if self.waiter is None:
                 self._listen()
             drain(self._drained)
+            if self.feed is not None:
+                for name, data in self.feed.read():
+                    self._on(name, data)
             self.write_pending()
 
         def write_pending(self) -> None:
@@ -281,13 +301,27 @@ def main(args=None) -> int:
                 self._subscribe(name, types[0], "transient_local" if durable else "reliable")
 
         def close(self):
+            feed = {}
+            if self.feed is not None:       # what the dynamics wrote to the end
+                for name, data in self.feed.read():
+                    self._on(name, data)
+                feed = {"feed": {"path": self.feed.path, "records": self.feed.records,
+                                 "torn_bytes": self.feed.torn_bytes,
+                                 "problem": self.feed.problem}}
+                if self.feed.torn_bytes or self.feed.problem:
+                    self.get_logger().warn(
+                        f"feed {self.feed.path}: " + (self.feed.problem or
+                                                     f"a torn last record of {self.feed.torn_bytes} "
+                                                     "bytes (the dynamics stopped while writing it)"))
+                self.feed.close()
             self._release()                  # no scenario came: at their stamps
             self.write_pending()
             self.writer.close()
             stats = self.params["stats_file"]
             if stats:
                 Path(stats).write_text(json.dumps({"messages": self.counts,
-                                                   "skipped_topics": self.skipped}, indent=2))
+                                                   "skipped_topics": self.skipped, **feed},
+                                                  indent=2))
 
     def loop(node, stop) -> int:
         next_tick = next_own = time.monotonic()

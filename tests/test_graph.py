@@ -165,6 +165,16 @@ def test_launched_graph_publishes_every_topic_with_its_type(tmp_path):
     assert found["/chute/scenario"][1] == 1
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["status"] == "complete" and summary["end_reason"] == "t_max"
+    # the dynamics' high-rate topics came through its feed (chute_sim.feed), every
+    # message it published on them, and the feed was deleted once read whole
+    from chute_sim.feed import FEED_TOPICS
+    stats = json.loads((tmp_path / "run" / "logs" / "recorder.json").read_text())
+    published = summary["published"]
+    assert stats["feed"]["records"] == sum(published[t] for t in FEED_TOPICS) > 900
+    assert stats["feed"]["torn_bytes"] == 0 and stats["feed"]["problem"] is None
+    assert all(found[t][1] == published[t] for t in FEED_TOPICS), \
+        {t: (found[t][1], published[t]) for t in FEED_TOPICS}
+    assert not (tmp_path / "run" / "logs" / "dynamics.feed").exists()
 
 
 def _launch_in_background(case, out, *extra):

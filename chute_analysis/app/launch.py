@@ -481,6 +481,9 @@ def launch(case, out, *, mode="lockstep", rtf=None, domain_id=None, env=True,
     died: dict[str, int] = {}
     status, message, code = "complete", None, 0
     ready = logs / "recorder.ready"
+    # the dynamics' high-rate messages reach the recorder through this file, not DDS
+    # (chute_sim.feed: their delivery to the recorder was most of the graph's CPU)
+    feed = logs / "dynamics.feed"
 
     def params(role, values):
         return _write_params(logs / f"{role}.params.yaml", NODE_NAMES[role], values)
@@ -498,7 +501,8 @@ def launch(case, out, *, mode="lockstep", rtf=None, domain_id=None, env=True,
         server.wait_ready()
         marks["forkserver_ready"] = time.monotonic()
         fork("recorder", {"bag_path": str(work / "bag"), "storage": storage,
-                          "ready_file": str(ready), "stats_file": str(logs / "recorder.json")})
+                          "ready_file": str(ready), "stats_file": str(logs / "recorder.json"),
+                          "feed_path": str(feed)})
         if stop:
             raise _Stopped()
         wait_nodes = ["chute_recorder"]
@@ -529,7 +533,8 @@ def launch(case, out, *, mode="lockstep", rtf=None, domain_id=None, env=True,
         dyn_params = {"scenario": str(case), "mode": mode,
                       "wait_for_subscribers_s": float(wait_timeout_s),
                       "wait_for_nodes": wait_nodes, "allow_missing_nodes": bool(allow_missing),
-                      "summary_path": str(work / "dynamics_summary.json"), "progress": True}
+                      "summary_path": str(work / "dynamics_summary.json"), "progress": True,
+                      "feed_path": str(feed)}
         if mode == "realtime":
             dyn_params["real_time_factor"] = float(rtf if rtf is not None else 1.0)
         dyn = fork("dynamics", dyn_params, capture_stdout=True)
@@ -611,6 +616,8 @@ def launch(case, out, *, mode="lockstep", rtf=None, domain_id=None, env=True,
         if rec is not None:
             codes["recorder"] = rec.stop(sig)
         marks["recorder_stopped"] = time.monotonic()
+        if codes.get("recorder") == 0 and _feed_recorded(logs):
+            feed.unlink(missing_ok=True)     # every record of it is in the bag
         server.close()
         for s, h in previous.items():
             signal.signal(s, h)
@@ -626,6 +633,15 @@ def launch(case, out, *, mode="lockstep", rtf=None, domain_id=None, env=True,
     write_summary(work / "summary.json", summary)
     commit_folder(work, out)
     return code
+
+
+def _feed_recorded(logs: Path) -> bool:
+    """Did the recorder read the dynamics' feed whole (its stats say so)?"""
+    try:
+        f = json.loads((logs / "recorder.json").read_text()).get("feed") or {}
+    except (OSError, ValueError):
+        return False
+    return bool(f) and not f.get("torn_bytes") and not f.get("problem")
 
 
 class _Stopped(Exception):
@@ -676,7 +692,13 @@ def _summary(work: Path, status, message, t0, marks, domain, options, codes) -> 
         s["linearization_missing"] = "the analysis node wrote no results"
     rec = work / "logs" / "recorder.json"
     if rec.exists():
-        s["bag_messages"] = json.loads(rec.read_text()).get("messages", {})
+        stats = json.loads(rec.read_text())
+        s["bag_messages"] = stats.get("messages", {})
+        f = stats.get("feed") or {}
+        if f.get("torn_bytes") or f.get("problem"):
+            s["feed_problem"] = f.get("problem") or (
+                f"the feed's last record is torn ({f['torn_bytes']} bytes): the dynamics "
+                "stopped while writing it; logs/dynamics.feed is kept")
     end = marks.get("recorder_stopped", time.monotonic())
     s.update({"launch": options, "launch_wall_time_s": end - t0, "ros_domain_id": domain,
               "mode": options["mode"], "node_exit_codes": codes,
