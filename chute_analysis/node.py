@@ -109,7 +109,10 @@ def main(args=None) -> int:
     import rclpy.duration
     from rclpy.node import Node
 
-    from chute_common.ros import Waiter, declare, drain, message_class, qos_profile, run_node
+    import numpy as np
+
+    from chute_common.ros import (Waiter, declare, drain, joint_state_from_cdr, message_class,
+                                  qos_profile, run_node)
     from chute_sim.frames import e_to_map
 
     class AnalysisNode(Node):
@@ -129,9 +132,11 @@ def main(args=None) -> int:
             self.subs = [(self.input.create_subscription(
                 message_class("std_msgs/msg/String"), "/chute/events", self._on_event,
                 qos_profile("transient_local", 100)), self._on_event),
+                # raw: read straight from its bytes (joint_state_from_cdr, ~5 us against
+                # ~0.2 ms for rclpy's message of 38 names)
                 (self.input.create_subscription(
                     js, "/chute/state", self._on_state,
-                    qos_profile("reliable", 1000, keep_all=True)), self._on_state)]
+                    qos_profile("reliable", 1000, keep_all=True), raw=True), self._on_state)]
             self.input.create_subscription(message_class("std_msgs/msg/String"), "/chute/scenario",
                                            self._on_scenario, qos_profile("transient_local", 1))
             self.waiter = Waiter(self.input, [s for s, _ in self.subs])
@@ -194,17 +199,20 @@ def main(args=None) -> int:
             self.last_problem = problem
             self.get_logger().warn(problem, throttle_duration_sec=2.0)
 
-        def _on_state(self, msg):
+        def _on_state(self, data):
             if self.model is None:
                 self._refuse("state received before any scenario (expected /chute/scenario "
                              "first, or the scenario parameter): not analysed")
                 return
-            stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+            try:
+                stamp, names, v = joint_state_from_cdr(data)
+            except ValueError as exc:               # bytes that are no JointState
+                self._refuse(f"state refused: {exc}")
+                return
             # the name -> index map of the last state, rebuilt when the names change (a
             # state of the same length with other names must not reuse it)
-            if self.index is None or list(msg.name) != self.index["_names"]:
+            if self.index is None or names != self.index["_names"]:
                 try:
-                    names = list(msg.name)
                     self.index = {"_names": names,
                                   "x": [names.index(n) for n in _STATE],
                                   "air": [names.index(n) for n in _AIR]}
@@ -213,18 +221,17 @@ def main(args=None) -> int:
                                  f"the names {', '.join(_STATE[:3])}, ... of docs/interfaces.md)")
                     self.index = None
                     return
-            v = list(msg.position)
             if len(v) != len(self.index["_names"]):
                 self._refuse(f"state stamped {stamp / 1e9:.9g} s refused: {len(v)} values for "
                              f"{len(self.index['_names'])} names (expected one value a name)")
                 return
-            if not all(math.isfinite(c) for c in v):
+            if not np.isfinite(v).all():
                 bad = [n for n, c in zip(self.index["_names"], v) if not math.isfinite(c)]
                 self._refuse(f"state stamped {stamp / 1e9:.9g} s refused: {', '.join(bad[:4])} "
                              "not finite (expected finite values)")
                 return
-            x = [v[i] for i in self.index["x"]]
-            a = [v[i] for i in self.index["air"]]
+            x = v[self.index["x"]]
+            a = v[self.index["air"]].tolist()
             air = (e_to_map(a[0:3]), e_to_map(a[3:6]))
             t = stamp / 1e9
             if self.linearizer.t and t <= self.linearizer.t[-1]:

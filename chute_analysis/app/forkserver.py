@@ -80,10 +80,17 @@ def preload(case: str | None) -> None:
         from chute_env.node import environment_from_scenario
         from chute_sim.scenario import load_scenario
         from chute_sim.simulate import Simulation
+        from chute_sim.topics import DynamicsMessages
         sc = load_scenario(case)
         sim = Simulation(sc)
         sim.set_air((0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
         sim.evaluate()
+        if sc.analysis.every_s is not None or sc.analysis.times_s:
+            # the analysis node's first linearization would load these inside the run
+            from chute_analysis.stability.linearize import jacobian
+            jacobian(sim.model, sim.t, sim.x, ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0))).modes()
+        sim.step()                              # the loop's and the sensors' kernels
+        DynamicsMessages(sc, sim.model).sensor_messages(sim.take_sensor_samples())
         env = environment_from_scenario(case)
         top = (0.0, 0.0, sc.initial.altitude_m)
         env.canopy(0.0, top, (0.0, 0.0, 0.0, 1.0))
