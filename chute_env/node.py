@@ -100,6 +100,7 @@ def main(args=None) -> int:
             self.responder = environment_from_scenario(path)
             self.responder.frame_id = self.frame_id
             self.counts = {"answered": 0, "refused": 0}
+            self.outbox = []                # (topic, bytes) of the poses just taken
             self.last_stamp_s = 0.0
             self.last_refusal = "none"
             self.create_timer(1.0, self._diagnostics)
@@ -153,10 +154,18 @@ def main(args=None) -> int:
                 self.get_logger().warn(f"cannot answer {kind} pose stamped {t:.9g} s: {exc}",
                                        throttle_duration_sec=2.0)
                 return
-            for topic, data in items:
-                self.pubs[topic].publish(_restamp(data, stamp_ns))
+            self.outbox += [(topic, _restamp(data, stamp_ns)) for topic, data in items]
             self.counts["answered"] += 1
             self.last_stamp_s = t
+
+        def send(self):
+            """Publish the answers of the poses just taken: the two winds a lockstep
+            dynamics waits for first (one wake-up of it, not one per answer), then the
+            gust and the atmosphere, which only recorders read."""
+            out, self.outbox = self.outbox, []
+            out.sort(key=lambda item: item[0] not in _WAITED)       # stable
+            for topic, data in out:
+                self.pubs[topic].publish(data)
 
         def _diagnostics(self):
             level = "WARN" if self.counts["refused"] else "OK"
@@ -172,6 +181,7 @@ def main(args=None) -> int:
         while not stop:
             node.waiter.wait(0.05)
             drain(node.pose_subs)
+            node.send()
             if time.monotonic() >= next_own:        # parameters, diagnostics timer
                 rclpy.spin_once(node, timeout_sec=0.0)
                 next_own = time.monotonic() + 0.1
@@ -184,6 +194,9 @@ def main(args=None) -> int:
         return 0
 
     return run_node("chute-env", EnvironmentNode, loop, args)
+
+
+_WAITED = ("/chute/env/wind/canopy", "/chute/env/wind")
 
 
 def _restamp(data: bytes, stamp_ns: int) -> bytes:
