@@ -98,8 +98,11 @@ def _node(role: str, steps: int, layout: str, feed: str) -> None:
                     due[topic] -= 1.0
             if writer is not None:
                 writer.flush()
+            deadline = time.monotonic() + 10.0
             while got[0] < 2 * (k + 1):
                 if not drain(subs):
+                    if time.monotonic() > deadline:
+                        sys.exit(f"no answer to air sample {k} within 10 s")
                     waiter.wait(0.05)
         wall, cpu = time.monotonic() - w0, _cpu() - c0
         if writer is not None:
