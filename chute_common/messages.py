@@ -16,6 +16,7 @@ integer nanoseconds (the float's binary value times 1e9, rounded half to even).
 """
 from __future__ import annotations
 
+import functools
 import json
 import math
 import os
@@ -635,10 +636,32 @@ def stamps_ns(times_s) -> np.ndarray:
     return sec.astype(np.int64) * _NS_PER_S + r.astype(np.int64)
 
 
+_STAMP = struct.Struct("<iI")
+
+
 def _rows(template: bytes, ns: np.ndarray, blocks) -> list[bytes]:
     """Copies of ``template``, one per stamp, with the header stamp at body offset 0 and
-    each (offset, values (n, k)) block of doubles written in; the rows as bytes."""
+    each (offset, values (n, k)) block of doubles written in; the rows as bytes.
+
+    A few rows (a step of the dynamics node: one or two of each sensor) are packed one by
+    one with ``struct`` (the same IEEE bytes), where numpy's per-call cost would be most
+    of the time."""
     n = len(ns)
+    if n <= 16:
+        rows = [(offset, np.asarray(values, dtype=np.float64).reshape(n, -1).tolist())
+                for offset, values in blocks]
+        out = []
+        for i, stamp in enumerate(np.asarray(ns).tolist()):
+            sec, nsec = divmod(int(stamp), _NS_PER_S)
+            if not -_INT32_MAX - 1 <= sec <= _INT32_MAX:
+                raise ValueError("stamps must fit int32 seconds (|t| < 2**31 s)")
+            b = bytearray(template)
+            _STAMP.pack_into(b, 4, sec, nsec)
+            for offset, values in rows:
+                row = values[i]
+                struct.pack_into(f"<{len(row)}d", b, offset, *row)
+            out.append(bytes(b))
+        return out
     size = len(template)
     buf = np.empty((n, size), dtype=np.uint8)
     buf[:] = np.frombuffer(template, dtype=np.uint8)
@@ -942,46 +965,60 @@ def tf_message_bytes(t_s, frame_id: str, children, t_ns: int | None = None) -> b
     return c.done()
 
 
+@functools.lru_cache(maxsize=64)
+def _layout(kind: str, frame_id: str, *fixed) -> tuple:
+    """(template, offset of the first double after the header) of a sensor message type
+    with its fixed fields (covariances, status): built once per run's sensor."""
+    c = _Cdr()
+    c.header(0, frame_id.encode())
+    if kind == "nav_sat_fix":
+        c.raw(b"\0\0\0\0")                                # status (int8), pad, service
+    at = _doubles_at(c)
+    if kind == "imu_cov":
+        template = imu_cov_bytes(0, frame_id, (0.0,) * 3, (0.0,) * 3, *fixed)
+    elif kind == "fluid_pressure":
+        template = fluid_pressure_bytes(0, frame_id, 0.0, *fixed)
+    elif kind == "temperature":
+        template = temperature_bytes(0, frame_id, 0.0, *fixed)
+    else:
+        status, service, cov, cov_type = fixed
+        template = nav_sat_fix_bytes(0, frame_id, status, service, 0.0, 0.0, 0.0, cov,
+                                     cov_type)
+    return template, at
+
+
+def _key(values) -> tuple:
+    """A covariance as a hashable key (floats)."""
+    return tuple(float(v) for v in np.asarray(values, dtype=float).reshape(-1).tolist())
+
+
 def imu_cov_bytes_many(ns, frame_id: str, angular_velocity, linear_acceleration,
                        angular_velocity_cov, linear_acceleration_cov) -> list[bytes]:
     """:func:`imu_cov_bytes` row by row: rates and accelerations (n, 3), one pair of
     covariances (9 each) for all."""
-    c = _Cdr()
-    c.header(0, frame_id.encode())
-    at = _doubles_at(c)
-    template = imu_cov_bytes(0, frame_id, (0.0,) * 3, (0.0,) * 3, angular_velocity_cov,
-                             linear_acceleration_cov)
+    template, at = _layout("imu_cov", frame_id, _key(angular_velocity_cov),
+                           _key(linear_acceleration_cov))
     return _rows(template, np.asarray(ns, dtype=np.int64),
                  [(at + 8 * 13, angular_velocity), (at + 8 * 25, linear_acceleration)])
 
 
 def fluid_pressure_bytes_many(ns, frame_id: str, pressure_Pa, variance_Pa2) -> list[bytes]:
     """:func:`fluid_pressure_bytes` row by row (one variance for all)."""
-    c = _Cdr()
-    c.header(0, frame_id.encode())
-    at = _doubles_at(c)
-    return _rows(fluid_pressure_bytes(0, frame_id, 0.0, variance_Pa2),
-                 np.asarray(ns, dtype=np.int64), [(at, pressure_Pa)])
+    template, at = _layout("fluid_pressure", frame_id, float(variance_Pa2))
+    return _rows(template, np.asarray(ns, dtype=np.int64), [(at, pressure_Pa)])
 
 
 def temperature_bytes_many(ns, frame_id: str, temperature_C, variance_C2) -> list[bytes]:
     """:func:`temperature_bytes` row by row (one variance for all)."""
-    c = _Cdr()
-    c.header(0, frame_id.encode())
-    at = _doubles_at(c)
-    return _rows(temperature_bytes(0, frame_id, 0.0, variance_C2),
-                 np.asarray(ns, dtype=np.int64), [(at, temperature_C)])
+    template, at = _layout("temperature", frame_id, float(variance_C2))
+    return _rows(template, np.asarray(ns, dtype=np.int64), [(at, temperature_C)])
 
 
 def nav_sat_fix_bytes_many(ns, frame_id: str, status: str, service: int, latitude_deg,
                            longitude_deg, altitude_m, position_cov,
                            covariance_type: str) -> list[bytes]:
     """:func:`nav_sat_fix_bytes` row by row: one status, service and covariance for all."""
-    c = _Cdr()
-    c.header(0, frame_id.encode())
-    c.raw(b"\0\0\0\0")                                    # status (int8), pad, service
-    at = _doubles_at(c)
-    template = nav_sat_fix_bytes(0, frame_id, status, service, 0.0, 0.0, 0.0, position_cov,
-                                 covariance_type)
+    template, at = _layout("nav_sat_fix", frame_id, status, int(service), _key(position_cov),
+                           covariance_type)
     return _rows(template, np.asarray(ns, dtype=np.int64),
                  [(at, np.column_stack([latitude_deg, longitude_deg, altitude_m]))])

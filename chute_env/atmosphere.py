@@ -150,29 +150,49 @@ def properties(h_m):
 
     Returns
     -------
-    rho : ndarray
+    rho : ndarray (a float64 for a scalar altitude)
         Density, kg/m^3.
     p : ndarray
         Pressure, Pa.
     T : ndarray
         Temperature (molecular-scale, see the module notes), K.
 
-    Raises ValueError naming the first altitude outside the range (or NaN).
+    Raises ValueError naming the first altitude outside the range (or NaN). Computed by
+    :func:`properties_rows` (compiled: a barometer's few samples a step cost numpy's
+    per-call overhead, not arithmetic).
     """
     h = np.asarray(h_m, dtype=float)
-    bad = ~((h >= Z_MIN_M) & (h <= Z_MAX_M))
-    if bad.any():
-        raise _out_of_range(float(h[bad].flat[0]))
-    big_h = R0_M * h / (R0_M + h)
-    i = np.clip(np.searchsorted(_H_BASE_ARR, big_h, side="right") - 1, 0, len(_H_BASE) - 1)
-    h_b, t_b, p_b, lapse = _H_BASE_ARR[i], _T_BASE_ARR[i], _P_BASE_ARR[i], _LAPSE_ARR[i]
-    temp = t_b + lapse * (big_h - h_b)
-    isothermal = lapse == 0.0
-    safe_lapse = np.where(isothermal, 1.0, lapse)
-    with np.errstate(over="ignore", invalid="ignore"):
-        p = np.where(isothermal, p_b * np.exp(-_GMR * (big_h - h_b) / t_b),
-                     p_b * (t_b / temp) ** (_GMR / safe_lapse))
-    rho = p * M0 / (R_STAR * temp)
+    flat = h.reshape(-1)
+    if flat.size and not (Z_MIN_M <= flat.min() and flat.max() <= Z_MAX_M):    # NaN too
+        bad = ~((flat >= Z_MIN_M) & (flat <= Z_MAX_M))
+        raise _out_of_range(float(flat[bad][0]))
+    rho, p, temp = properties_rows(np.ascontiguousarray(flat))
+    if h.ndim == 0:
+        return rho[0], p[0], temp[0]
+    return rho.reshape(h.shape), p.reshape(h.shape), temp.reshape(h.shape)
+
+
+@jit
+def properties_rows(h):
+    """(density kg/m^3, pressure Pa, temperature K) arrays at geometric altitudes h (n,), m,
+    within the standard's range: each layer's base plus its lapse (or the isothermal
+    exponential), the operations and their order of the table's numpy form."""
+    n = h.shape[0]
+    rho, p, temp = np.empty(n), np.empty(n), np.empty(n)
+    for k in range(n):
+        big_h = R0_M * h[k] / (R0_M + h[k])
+        i = 0
+        for j in range(1, _H_BASE_ARR.shape[0]):
+            if _H_BASE_ARR[j] <= big_h:
+                i = j
+        h_b, t_b, p_b, lapse = _H_BASE_ARR[i], _T_BASE_ARR[i], _P_BASE_ARR[i], _LAPSE_ARR[i]
+        t = t_b + lapse * (big_h - h_b)
+        if lapse == 0.0:
+            pk = p_b * math.exp(-_GMR * (big_h - h_b) / t_b)
+        else:
+            pk = p_b * (t_b / t) ** (_GMR / lapse)
+        temp[k], p[k] = t, pk
+        rho[k] = pk * M0 / (R_STAR * t)
     return rho, p, temp
 
 

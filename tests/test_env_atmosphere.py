@@ -121,3 +121,32 @@ def test_range_ends_are_accepted():
     # 86 km is H = 84.852 km, T_M = 214.65 - 2.0 (84.852 - 71) = 186.946 K (Table 4 layers).
     assert t[1] == pytest.approx(186.946, abs=T_ABS)
     assert atm.density(atm.Z_MIN_M) == pytest.approx(rho[0], rel=1e-12)
+
+
+def test_the_compiled_layers_are_the_vectorised_table_to_the_last_bit():
+    """properties() runs a compiled loop over the altitudes; it must give the bits of the
+    layer formula written as numpy array operations (this test's own copy: the form the
+    module had before it was compiled), on 200,000 altitudes across every layer and at the
+    layer bases, or the sensors' and the environment's bytes would change."""
+    from chute_env import atmosphere as A
+    rng = np.random.default_rng(11)
+    h = np.concatenate([rng.uniform(A.Z_MIN_M, A.Z_MAX_M, 200_000),
+                        np.array([-5000.0, 0.0, 11000.0, 11019.1, 20000.0, 32000.0, 47000.0,
+                                  51000.0, 71000.0, 86000.0])])
+    big_h = A.R0_M * h / (A.R0_M + h)
+    i = np.clip(np.searchsorted(A._H_BASE_ARR, big_h, side="right") - 1, 0, len(A._H_BASE) - 1)
+    h_b, t_b, p_b, lapse = A._H_BASE_ARR[i], A._T_BASE_ARR[i], A._P_BASE_ARR[i], A._LAPSE_ARR[i]
+    temp = t_b + lapse * (big_h - h_b)
+    iso = lapse == 0.0
+    with np.errstate(over="ignore", invalid="ignore"):
+        p = np.where(iso, p_b * np.exp(-A._GMR * (big_h - h_b) / t_b),
+                     p_b * (t_b / temp) ** (A._GMR / np.where(iso, 1.0, lapse)))
+    rho = p * A.M0 / (A.R_STAR * temp)
+    got = A.properties(h)
+    for name, want, have in zip(("rho", "p", "T"), (rho, p, temp), got):
+        assert np.array_equal(want, have), name
+    # a scalar altitude gives scalars; out of range (or NaN) is named
+    assert all(isinstance(v, np.float64) for v in A.properties(1500.0))
+    for bad in (86000.5, float("nan")):
+        with pytest.raises(ValueError, match="outside the US Standard Atmosphere"):
+            A.properties([0.0, bad])

@@ -23,7 +23,7 @@ import numpy as np
 from chute_common import messages as M
 
 from chute_sim.sensors.noise import ErrorModel, ErrorProcess, sensor_generator
-from chute_sim.sensors.truth import cross
+from chute_sim.sensors.kinematics import specific_force_rows
 
 __all__ = ["ImuSpec", "Imu", "FRAME", "TOPIC", "specific_force_at"]
 
@@ -51,10 +51,10 @@ def specific_force_at(f_cm, omega, alpha, r):
     """Specific force (n, 3) at the point r (3,) of a rigid body whose CM has specific force
     f_cm (n, 3), with angular velocity omega and angular acceleration alpha (n, 3), all in
     body axes (m/s^2, rad/s, rad/s^2, m)."""
-    omega, alpha = np.asarray(omega, dtype=float), np.asarray(alpha, dtype=float)
-    r = np.broadcast_to(np.asarray(r, dtype=float), omega.shape)
-    return (np.asarray(f_cm, dtype=float) + cross(alpha, r)
-            + cross(omega, cross(omega, r)))
+    return specific_force_rows(np.asarray(f_cm, dtype=float).reshape(-1, 3),
+                               np.asarray(omega, dtype=float).reshape(-1, 3),
+                               np.asarray(alpha, dtype=float).reshape(-1, 3),
+                               np.asarray(r, dtype=float))
 
 
 class Imu:

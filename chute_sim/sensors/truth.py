@@ -10,17 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["PayloadTruth", "payload_truth", "cross"]
+from chute_sim.sensors.kinematics import point_rows, truth_rows
 
-
-def cross(a, b) -> np.ndarray:
-    """Cross products of 3-vectors along the last axis (a, b broadcast): the products and
-    differences of ``np.cross`` in its order, so the same bits, without its generic
-    axis handling (~20 us a call on the few rows of one step, a dozen calls a step)."""
-    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+__all__ = ["PayloadTruth", "payload_truth"]
 
 
 class PayloadTruth:
@@ -35,27 +27,16 @@ class PayloadTruth:
 
     def point(self, r_body) -> np.ndarray:
         """Map positions (n, 3) of the point r_body (3,) of the payload frame, m."""
-        q = self.quat_xyzw
-        u, w = q[:, :3], q[:, 3:4]
-        r = np.broadcast_to(np.asarray(r_body, dtype=float), u.shape)
         # v' = v + 2 u x (u x v + w v), the unit quaternion (u, w) applied to v
-        return self.position + r + 2.0 * cross(u, cross(u, r) + w * r)
-
-
-def _ros(v):
-    return np.column_stack([v[:, 0], -v[:, 1], -v[:, 2]])
+        return point_rows(self.position, self.quat_xyzw, np.asarray(r_body, dtype=float))
 
 
 def payload_truth(X, XDOT, specific_force_report) -> PayloadTruth:
     """:class:`PayloadTruth` of states X (n, 26), their derivatives XDOT (n, 26) and the
     payload's CM specific forces (n, 3, report body axes)."""
-    X = np.asarray(X, dtype=float).reshape(-1, 26)
-    XDOT = np.asarray(XDOT, dtype=float).reshape(-1, 26)
-    q = X[:, 16:20]
-    s = 1.0 / np.linalg.norm(q, axis=1, keepdims=True)          # the state's drift removed
-    q = q * s
-    quat = np.column_stack([q[:, 1], -q[:, 2], -q[:, 3], q[:, 0]])
-    return PayloadTruth(omega=_ros(X[:, 23:26]), alpha=_ros(XDOT[:, 23:26]),
-                        specific_force=_ros(np.asarray(specific_force_report, dtype=float)
-                                            .reshape(-1, 3)),
-                        position=_ros(X[:, 13:16]), quat_xyzw=quat, velocity=_ros(X[:, 20:23]))
+    # the quaternion divided by its norm: the state's drift removed
+    t = truth_rows(np.asarray(X, dtype=float).reshape(-1, 26),
+                   np.asarray(XDOT, dtype=float).reshape(-1, 26),
+                   np.asarray(specific_force_report, dtype=float).reshape(-1, 3))
+    return PayloadTruth(omega=t[:, 0:3], alpha=t[:, 3:6], specific_force=t[:, 6:9],
+                        position=t[:, 9:12], quat_xyzw=t[:, 12:16], velocity=t[:, 16:19])
