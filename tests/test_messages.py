@@ -440,12 +440,12 @@ def test_vectorised_stamps_are_the_exact_nanoseconds_ties_included():
     assert m.stamps_ns([1 / 1024, 3 / 1024]).tolist() == [976562, 2929688]   # .5: to even
 
 
-@pytest.mark.parametrize("seed", range(3))
-def test_bulk_packers_give_the_scalar_packers_bytes_row_by_row(seed):
+@pytest.mark.parametrize("seed, n", [(0, 7), (1, 7), (2, 40), (3, 1), (4, 17)])
+def test_bulk_packers_give_the_scalar_packers_bytes_row_by_row(seed, n):
     # a batch bag packs a stretch of a run at once, the node one step at a time: every
-    # row must be the bytes of the scalar packer (themselves the type store's, above)
+    # row must be the bytes of the scalar packer (themselves the type store's, above);
+    # up to 16 rows are packed with struct, more with numpy, so both sizes are checked
     rng = np.random.default_rng(seed)
-    n = 7
     t = np.sort(rng.uniform(0, 3000, n))
     t[0] = 0.0
     ns = m.stamps_ns(t)
@@ -474,6 +474,18 @@ def test_bulk_packers_give_the_scalar_packers_bytes_row_by_row(seed):
          lambda k: m.vector3_stamped_bytes(t[k], "map", V[k].tolist())),
         (m.joint_state_bytes_many(ns, names, J),
          lambda k: m.joint_state_bytes(t[k], names, J[k].tolist())),
+        # the sensors' (their covariances fixed for a run, the layouts cached)
+        (m.imu_cov_bytes_many(ns, "imu", V, W, cov[:9], cov[9:18]),
+         lambda k: m.imu_cov_bytes(t[k], "imu", V[k].tolist(), W[k].tolist(), cov[:9],
+                                   cov[9:18])),
+        (m.fluid_pressure_bytes_many(ns, "baro", P[:, 0], cov[0]),
+         lambda k: m.fluid_pressure_bytes(t[k], "baro", float(P[k, 0]), cov[0])),
+        (m.temperature_bytes_many(ns, "baro", P[:, 1], cov[1]),
+         lambda k: m.temperature_bytes(t[k], "baro", float(P[k, 1]), cov[1])),
+        (m.nav_sat_fix_bytes_many(ns, "gnss", "fix", 1, P[:, 0], P[:, 1], P[:, 2], cov[:9],
+                                  "diagonal_known"),
+         lambda k: m.nav_sat_fix_bytes(t[k], "gnss", "fix", 1, float(P[k, 0]), float(P[k, 1]),
+                                       float(P[k, 2]), cov[:9], "diagonal_known")),
     ]
     for rows, scalar in cases:
         assert len(rows) == n
