@@ -483,6 +483,7 @@ def canopy_dome_points(radius_m: float, height_m: float, n_azimuth: int = 24,
 # field for field on random values), so they are an implementation detail of speed.
 
 _ENCAPSULATION = b"\x00\x01\x00\x00"
+_STAMP = struct.Struct("<iI")
 _ZERO9 = (0.0,) * 9
 _ZERO36 = (0.0,) * 36
 
@@ -587,17 +588,36 @@ def vector3_stamped_bytes(t_s, frame_id: str, v) -> bytes:
 
 def joint_state_bytes(t_s, names, positions) -> bytes:
     """Same bytes as ``serialize(joint_state(t_s, names, positions))`` (no velocities,
-    no efforts, empty frame id)."""
+    no efforts, empty frame id). The layout (names, lengths, padding) is built once per
+    name list and count: a run's /chute/state has 38 names, every output time."""
+    positions = tuple(positions)
+    template, at = _joint_state_layout(tuple(names), len(positions))
+    sec, nsec = divmod(to_ns(t_s), _NS_PER_S)
+    b = bytearray(template)
+    _STAMP.pack_into(b, 4, sec, nsec)
+    if positions:
+        struct.pack_into(f"<{len(positions)}d", b, at, *positions)
+    return bytes(b)
+
+
+@functools.lru_cache(maxsize=32)
+def _joint_state_layout(names: tuple, count: int) -> tuple:
+    """(bytes of a JointState with these names and ``count`` zero positions at t = 0,
+    byte offset of its first position)."""
     c = _Cdr()
-    c.header(t_s, b"")
+    c.header(0, b"")
     c.align(4)
     c.raw(struct.pack("<I", len(names)))
     for name in names:
         c.string(name.encode())
-    c.double_seq(tuple(positions))
+    c.align(4)
+    c.raw(struct.pack("<I", count))
+    at = _doubles_at(c) if count else None
+    if count:
+        c.raw(bytes(8 * count))
     c.double_seq(())
     c.double_seq(())
-    return c.done()
+    return c.done(), at
 
 
 # --- the same bytes for many messages at once ---------------------------------------------
@@ -634,9 +654,6 @@ def stamps_ns(times_s) -> np.ndarray:
     d = p - r
     r = r + ((d == 0.5) & (e > 0.0)) - ((d == -0.5) & (e < 0.0))
     return sec.astype(np.int64) * _NS_PER_S + r.astype(np.int64)
-
-
-_STAMP = struct.Struct("<iI")
 
 
 def _rows(template: bytes, ns: np.ndarray, blocks) -> list[bytes]:

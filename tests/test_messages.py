@@ -627,3 +627,22 @@ def test_building_the_per_step_messages_does_not_build_the_type_store():
             "print(any(k.startswith('rosbags.typesys') for k in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+@pytest.mark.parametrize("names, count", [([], 0), (["a"], 0), (["a", "bb", "ccc"], 2),
+                                          (["a", "bb", "ccc"], 3), (["x" * 9] * 2, 5)])
+def test_joint_state_bytes_from_the_cached_layout_equal_the_serializer(names, count):
+    """joint_state_bytes keeps one layout per (names, position count): a state with fewer
+    or more positions than names (what a faulty publisher sends, which the analysis node
+    must refuse) gets its own, and each equals the type store's serializer."""
+    rng = np.random.default_rng(count)
+    for t in (0.0, 1.0625, 73.3):
+        values = rng.normal(size=count).tolist()
+        data = m.joint_state_bytes(t, names, values)
+        if count in (0, len(names)):          # what the type store's builder accepts
+            assert data == m.serialize(m.joint_state(t, names, values))
+        # any count: rosbags reads the fields back and writes the same bytes again
+        msg = m.deserialize(data, "sensor_msgs/msg/JointState")
+        assert list(msg.name) == names and msg.position.tolist() == values
+        assert msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec == m.to_ns(t)
+        assert m.serialize(msg) == data
