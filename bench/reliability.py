@@ -181,9 +181,9 @@ BODY = """\
 | Killed | What is left | Recovery |
 |---|---|---|
 | `chute launch` (the launcher) | the recorder and the fork server get SIGTERM at once (Linux `PR_SET_PDEATHSIG`), and the nodes forked by the server when it ends; every node ends by itself; the recorder closes the bag in `DIR.partial/bag`; no summary, so `DIR.partial` is never taken for a result | none needed: the bag reads back |
-| the recorder, `mcap` | the `.mcap` up to the last chunk written: `BagWriter` writes a chunk every 0.5 s (the recorder's timer), when its oldest message is 1 s old and at 1 MiB, so at most ~0.5-1 s of messages (the chunk in memory) is lost; no summary section, no footer, no `metadata.yaml`: rosbags and `ros2 bag` refuse it | `chute bag-repair DIR/bag` |
-| the recorder, `sqlite3` | every message received (each write is committed, WAL journal beside the database); no `metadata.yaml` | `chute bag-repair DIR/bag` |
-| the dynamics | everything it published up to then (the recorder closes the bag); the launcher stops the others and exits 3 | none |
+| the recorder, `mcap` | the `.mcap` up to the last chunk written: `BagWriter` writes a chunk every 0.5 s (the recorder's timer), when its oldest message is 1 s old and at 1 MiB, so at most ~0.5-1 s of messages (the chunk in memory) is lost; no summary section, no footer, no `metadata.yaml`: rosbags and `ros2 bag` refuse it; `logs/dynamics.feed` still holds every message of the feed's topics (`chute bag-repair` does not read it) | `chute bag-repair DIR/bag` |
+| the recorder, `sqlite3` | every message received (each write is committed, WAL journal beside the database); no `metadata.yaml`; `logs/dynamics.feed` still holds every message of the feed's topics (`chute bag-repair` does not read it) | `chute bag-repair DIR/bag` |
+| the dynamics | everything it published up to then (the recorder closes the bag, with the feed read to its end; a torn last record of the feed is dropped and named in the summary's `feed_problem`, the feed kept in `logs/`); the launcher stops the others and exits 3 | none |
 | the environment or the analysis | the run goes on (air fallback; linearizations missing), summary says so | restart the environment by hand (above) |
 
 `chute bag-repair BAG [--out DIR]` reads the storage file from its start, record by
