@@ -31,8 +31,8 @@ __all__ = ["main", "PRELOAD"]
 
 PRELOAD = ("chute_sim.node", "chute_env.node", "chute_analysis.node", "chute_sim.recorder")
 """Modules every forked node finds imported. The analysis' linearization (scipy.optimize:
-~0.7 s to import) is left to the analysis node, which imports it once it has subscribed:
-the run need not wait for it, the states queue."""
+~0.7 s to import) is left to the analysis node, which imports it and loads its kernels
+before it subscribes, while the dynamics builds."""
 
 
 def _say(event: dict) -> None:
@@ -85,10 +85,6 @@ def preload(case: str | None) -> None:
         sim = Simulation(sc)
         sim.set_air((0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
         sim.evaluate()
-        if sc.analysis.every_s is not None or sc.analysis.times_s:
-            # the analysis node's first linearization would load these inside the run
-            from chute_analysis.stability.linearize import jacobian
-            jacobian(sim.model, sim.t, sim.x, ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0))).modes()
         sim.step()                              # the loop's and the sensors' kernels
         DynamicsMessages(sc, sim.model).sensor_messages(sim.take_sensor_samples())
         env = environment_from_scenario(case)
