@@ -31,8 +31,9 @@ __all__ = ["main", "PRELOAD"]
 
 PRELOAD = ("chute_sim.node", "chute_env.node", "chute_analysis.node", "chute_sim.recorder")
 """Modules every forked node finds imported. The analysis' linearization (scipy.optimize:
-~0.7 s to import) is left to the analysis node, which imports it and loads its kernels
-before it subscribes, while the dynamics builds."""
+~0.7 s to import) is left to the analysis node, which imports it once it has subscribed:
+the run need not wait for it, the states queue (loading it here made the whole launch
+~0.6 s longer for a loop ~0.15 s shorter)."""
 
 
 def _say(event: dict) -> None:
