@@ -92,6 +92,9 @@ class FeedReader:
                 self._fh = open(self.path, "rb")
             except FileNotFoundError:
                 return []
+            except OSError as exc:          # a folder, no permission: named, never fatal
+                self.problem = f"{self.path}: {exc.strerror}"
+                return []
         data = self._rest + self._fh.read()
         at = 0
         if not self._header:

@@ -157,7 +157,7 @@ class DynamicsNode(Node):
                 self.feed = FeedWriter(self.params["feed_path"])
             except OSError as exc:
                 raise ConfigError(PARAMETER, "feed_path", self.params["feed_path"],
-                                  f"a new file in an existing folder ({exc.strerror})") from None
+                                  f"a new file in an existing folder: {exc.strerror}") from None
         self._next_own_spin = 0.0
         self.wait_s = 0.0               # wall time spent waiting for air data
         self.records = Records()

@@ -116,6 +116,9 @@ def main(args=None) -> int:
             path = params["bag_path"]
             if not path:
                 raise ConfigError(PARAMETER, "bag_path", path, "a new bag folder is required")
+            feed = params["feed_path"]
+            if feed and not Path(feed).parent.is_dir():      # before the bag is made
+                raise ConfigError(PARAMETER, "feed_path", feed, "a file in an existing folder")
             self.writer = BagWriter(path, storage=params["storage"])
             self.types = {}
             self.subs = []
@@ -135,7 +138,7 @@ def main(args=None) -> int:
             self.scenario_seen = False
             self.held = []                  # (topic, bytes)
             # the dynamics' own high-rate topics from its feed file, not over DDS
-            self.feed = FeedReader(params["feed_path"]) if params["feed_path"] else None
+            self.feed = FeedReader(feed) if feed else None
             # the scenario first, so a burst taken at once (drain) starts with it
             for t in sorted(TOPICS.values(), key=lambda t: t.name != "/chute/scenario"):
                 if t.publisher == "recorder":

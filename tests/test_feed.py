@@ -86,3 +86,10 @@ def test_a_reader_waits_for_the_file_to_appear(tmp_path):
     w.add("/chute/payload/imu", b"abc")
     w.flush()
     assert r.read() == [("/chute/payload/imu", b"abc")]
+
+
+def test_a_feed_path_that_cannot_be_read_is_named_not_fatal(tmp_path):
+    """A folder where the feed should be: the recorder names it and reads nothing."""
+    (tmp_path / "dynamics.feed").mkdir()
+    r = FeedReader(tmp_path / "dynamics.feed")
+    assert r.read() == [] and "dynamics.feed" in r.problem and r.read() == []

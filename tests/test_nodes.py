@@ -190,6 +190,12 @@ def run_node_process(module: str, params: list, env: dict, timeout=90):
     ("chute_analysis.node", ["mode:=quick"], "mode = 'quick' (must be one of"),
     ("chute_sim.recorder", ["storage:=zip", "bag_path:=/tmp/never_made_bag"],
      "storage = 'zip' (must be one of mcap, sqlite3)"),
+    ("chute_sim.node", ["feed_path:=/no_such_folder/dynamics.feed"],
+     "feed_path = '/no_such_folder/dynamics.feed' (a new file in an existing folder: "
+     "No such file or directory)"),
+    ("chute_sim.recorder", ["feed_path:=/no_such_folder/dynamics.feed",
+                            "bag_path:=/tmp/never_made_bag"],
+     "feed_path = '/no_such_folder/dynamics.feed' (a file in an existing folder)"),
 ])
 def test_a_bad_ros_parameter_is_exit_2_and_one_line_naming_it(module, params, words):
     scenario = [] if any(p.startswith("scenario:=") for p in params) else [f"scenario:={CASE}"]
