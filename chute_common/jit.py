@@ -78,7 +78,7 @@ def _kernel_sources(root: Path) -> list:
             mod = _module_file(root, dotted)
             if mod is not None:
                 todo.append(mod)
-            for name in re.findall(rb"\w+", names.split(b" as ")[0] if b"(" not in names else names):
+            for name in re.findall(rb"\w+", re.sub(rb"\s+as\s+\w+", b"", names)):
                 sub = _module_file(root, f"{dotted}.{name.decode()}")   # a submodule
                 if sub is not None:
                     todo.append(sub)

@@ -12,8 +12,9 @@ on DDS for every other reader (the environment, the analysis, a live view, avion
 
 Format: the line ``chute feed 1`` and then records of a topic index into
 :data:`FEED_TOPICS` (uint8), the message's length (uint32, little endian) and its
-serialized bytes. The dynamics writes each air sample's records with one ``write``, so a
-reader sees whole records except, after a crash, a torn last one (dropped and counted).
+serialized bytes. The dynamics writes each burst it publishes (the poses, the sensors'
+messages, the outputs) with one ``write``, a few per air sample; a reader keeps a record
+that is not whole yet for its next read, and counts one still torn at the end (a crash).
 """
 from __future__ import annotations
 

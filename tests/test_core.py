@@ -136,3 +136,10 @@ def test_the_cache_key_covers_what_kernels_import_and_nothing_above_them(tmp_pat
     params = tmp_path / "chute_sim/core/parameters.py"
     params.write_text(params.read_text() + "\nEXTRA = 1\n")
     assert key() != k0
+    # every name of an aliased import list counts: a kernel file importing two modules
+    extra = tmp_path / "chute_sim/core/extra.py"
+    extra.write_text("from chute_common.jit import jit\n"
+                     "from chute_sim import payload as _payload, riser\n\n@jit\ndef f():\n"
+                     "    return 1\n")
+    names = {p.relative_to(tmp_path).as_posix() for p in J._kernel_sources(tmp_path)}
+    assert {"chute_sim/core/extra.py", "chute_sim/payload.py", "chute_sim/riser.py"} <= names
