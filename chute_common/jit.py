@@ -49,50 +49,51 @@ _IMPORT = re.compile(rb"^[ \t]*(?:from[ \t]+(chute_\w+(?:\.\w+)*)[ \t]+import[ \
                      rb"(\([^)]*\)|[^\n#]+)|import[ \t]+(chute_\w+(?:\.\w+)*))", re.M)
 
 
-def _module_file(root: Path, dotted: str):
-    """The file of module ``dotted`` under root (a module or a package), or None."""
-    base = root.joinpath(*dotted.split("."))
-    for path in (base.with_suffix(".py"), base / "__init__.py"):
-        if path.is_file():
-            return path
-    return None
+def _kernel_files(root: Path) -> dict:
+    """{path relative to root (posix): bytes} of the files kernels can depend on: every
+    file that defines one (``@jit``), and what those import from the chute packages,
+    transitively (a kernel can read only names its module imports), with the packages'
+    ``__init__`` files on the way. Read once, no file system lookups per name: this runs
+    at every process's start."""
+    files = {p.relative_to(root).as_posix(): p.read_bytes()
+             for pkg in (*_PACKAGES, *_UPPER) for p in (root / pkg).rglob("*.py")}
+
+    def module(dotted: str):
+        base = dotted.replace(".", "/")
+        for rel in (base + ".py", base + "/__init__.py"):
+            if rel in files:
+                return rel
+        return None
+    todo = [rel for rel, data in files.items() if b"@jit" in data and _KERNEL.search(data)]
+    seen = {}
+    while todo:
+        rel = todo.pop()
+        if rel in seen or rel not in files:
+            continue
+        seen[rel] = files[rel]
+        parts = rel.split("/")
+        todo += ["/".join(parts[:k] + ["__init__.py"]) for k in range(1, len(parts))]
+        for frm, names, plain in _IMPORT.findall(files[rel]):
+            dotted = (frm or plain).decode()
+            todo.append(module(dotted))
+            for name in re.findall(rb"\w+", re.sub(rb"\s+as\s+\w+", b"", names)):
+                todo.append(module(f"{dotted}.{name.decode()}"))        # a submodule
+    return dict(sorted(seen.items()))
 
 
 def _kernel_sources(root: Path) -> list:
-    """The files kernels can depend on: every file that defines one (``@jit``), and what
-    those import from the chute packages, transitively (a kernel can read only names its
-    module imports), with the packages' ``__init__`` files on the way."""
-    files = {p: p.read_bytes() for pkg in (*_PACKAGES, *_UPPER) for p in (root / pkg).rglob("*.py")}
-    todo = [p for p, data in files.items() if _KERNEL.search(data)]
-    seen = set()
-    while todo:
-        path = todo.pop()
-        if path in seen or path not in files:
-            continue
-        seen.add(path)
-        rel = path.relative_to(root).parts
-        for k in range(1, len(rel)):                    # the packages it lives in
-            todo.append(root.joinpath(*rel[:k], "__init__.py"))
-        for frm, names, plain in _IMPORT.findall(files[path]):
-            dotted = (frm or plain).decode()
-            mod = _module_file(root, dotted)
-            if mod is not None:
-                todo.append(mod)
-            for name in re.findall(rb"\w+", re.sub(rb"\s+as\s+\w+", b"", names)):
-                sub = _module_file(root, f"{dotted}.{name.decode()}")   # a submodule
-                if sub is not None:
-                    todo.append(sub)
-    return sorted(seen)
+    """The paths of :func:`_kernel_files`, sorted."""
+    return [root / rel for rel in _kernel_files(root)]
 
 
 def _source_key(root: Path | None = None) -> str:
-    """Hash of the .py files kernels can depend on (:func:`_kernel_sources`: names and
+    """Hash of the .py files kernels can depend on (:func:`_kernel_files`: names and
     bytes), 16 hex digits; ``root``: the sources' folder (default: these)."""
     root = Path(__file__).resolve().parents[1] if root is None else root
     digest = hashlib.sha256()
-    for path in _kernel_sources(root):
-        digest.update(path.relative_to(root).as_posix().encode())
-        digest.update(path.read_bytes())
+    for rel, data in _kernel_files(root).items():
+        digest.update(rel.encode())
+        digest.update(data)
     return digest.hexdigest()[:16]
 
 
