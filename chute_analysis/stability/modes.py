@@ -46,7 +46,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
-from scipy.optimize import linear_sum_assignment
+
+from chute_analysis.stability.assignment import linear_sum_assignment
 
 __all__ = ["Mode", "ModeTable", "analyze", "eigen"]
 
@@ -165,6 +166,18 @@ def _match(ref, labels, other, other_labels):
         cost = np.abs(ref[i][:, None] - other[j][None, :])
         r, c = linear_sum_assignment(cost)
         out[np.array(i)[r]] = other[np.array(j)[c]]
+    # The copies of a repeated eigenvalue are one cost row twice, so the pairing may give
+    # either copy either partner (a tie). Their partners go in sorted order (real part,
+    # then imaginary): the two perturbed sets are then paired with each other the same
+    # way whichever way each tie went, and a repeated real eigenvalue's split partners
+    # are paired in order, the pairing of least difference.
+    copies = {}
+    for k, key in enumerate(zip(ref.tolist(), labels)):
+        copies.setdefault(key, []).append(k)
+    for ks in copies.values():
+        if len(ks) > 1:
+            vals = out[ks]
+            out[ks] = vals[np.lexsort((vals.imag, vals.real))]
     return out
 
 
