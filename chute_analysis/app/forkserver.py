@@ -30,10 +30,12 @@ import traceback
 __all__ = ["main", "PRELOAD"]
 
 PRELOAD = ("chute_sim.node", "chute_env.node", "chute_analysis.node", "chute_sim.recorder")
-"""Modules every forked node finds imported. The analysis' linearization (scipy.optimize:
-~0.7 s to import) is left to the analysis node, which imports it once it has subscribed:
-the run need not wait for it, the states queue (loading it here made the whole launch
-~0.6 s longer for a loop ~0.15 s shorter)."""
+"""Modules every forked node finds imported. :func:`preload` adds the analysis'
+linearization (chute_analysis.stability.ripple, with scipy.linalg ~0.25 s to import) and
+its kernels: the analysis node imported them itself, inside the run on the core the
+environment needs (with scipy.optimize, ~0.55 s, preloading had cost the whole launch
+~0.6 s for a loop ~0.15 s shorter; without it, 6 launches each way alternating: loop
+median 1.71 against 1.82 s, whole command 4.10 against 4.05 s)."""
 
 
 def _say(event: dict) -> None:
@@ -70,8 +72,9 @@ def _type_supports() -> None:
 
 def preload(case: str | None) -> None:
     """Import the nodes and run each compiled kernel once (numba loads its cache at the
-    first call): the state every node is forked from. A scenario that does not load is
-    the launcher's to report; here it only costs the warm-up."""
+    first call), the linearization's too: the state every node is forked from. A
+    scenario that does not load is the launcher's to report; here it only costs the
+    warm-up."""
     for name in PRELOAD:
         importlib.import_module(name)
     _type_supports()
@@ -88,6 +91,10 @@ def preload(case: str | None) -> None:
         sim.evaluate()
         sim.step()                              # the loop's and the sensors' kernels
         DynamicsMessages(sc, sim.model).sensor_messages(sim.take_sensor_samples())
+        if sim.model.kind in ("rigid", "dynamic"):     # the models it linearizes
+            from chute_analysis.stability.linearize import jacobian
+            from chute_analysis.stability.ripple import OnlineLinearizer  # noqa: F401
+            jacobian(sim.model, sim.t, sim.x, ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0))).modes()
         env = environment_from_scenario(case)
         top = (0.0, 0.0, sc.initial.altitude_m)
         env.canopy(0.0, top, (0.0, 0.0, 0.0, 1.0))
