@@ -656,6 +656,12 @@ def stamps_ns(times_s) -> np.ndarray:
     return sec.astype(np.int64) * _NS_PER_S + r.astype(np.int64)
 
 
+@functools.lru_cache(maxsize=None)
+def _doubles(count: int) -> struct.Struct:
+    """The little-endian packer of ``count`` doubles."""
+    return struct.Struct(f"<{count}d")
+
+
 def _rows(template: bytes, ns: np.ndarray, blocks) -> list[bytes]:
     """Copies of ``template``, one per stamp, with the header stamp at body offset 0 and
     each (offset, values (n, k)) block of doubles written in; the rows as bytes.
@@ -665,8 +671,10 @@ def _rows(template: bytes, ns: np.ndarray, blocks) -> list[bytes]:
     of the time."""
     n = len(ns)
     if n <= 16:
-        rows = [(offset, np.asarray(values, dtype=np.float64).reshape(n, -1).tolist())
-                for offset, values in blocks]
+        rows = []
+        for offset, values in blocks:
+            v = np.asarray(values, dtype=np.float64).reshape(n, -1)
+            rows.append((offset, _doubles(v.shape[1]).pack_into, v.tolist()))
         out = []
         for i, stamp in enumerate(np.asarray(ns).tolist()):
             sec, nsec = divmod(int(stamp), _NS_PER_S)
@@ -674,9 +682,8 @@ def _rows(template: bytes, ns: np.ndarray, blocks) -> list[bytes]:
                 raise ValueError("stamps must fit int32 seconds (|t| < 2**31 s)")
             b = bytearray(template)
             _STAMP.pack_into(b, 4, sec, nsec)
-            for offset, values in rows:
-                row = values[i]
-                struct.pack_into(f"<{len(row)}d", b, offset, *row)
+            for offset, pack, values in rows:
+                pack(b, offset, *values[i])
             out.append(bytes(b))
         return out
     size = len(template)
@@ -1005,7 +1012,9 @@ def _layout(kind: str, frame_id: str, *fixed) -> tuple:
 
 
 def _key(values) -> tuple:
-    """A covariance as a hashable key (floats)."""
+    """A covariance as a hashable key (floats); a tuple of floats is one already."""
+    if type(values) is tuple and all(type(v) is float for v in values):
+        return values
     return tuple(float(v) for v in np.asarray(values, dtype=float).reshape(-1).tolist())
 
 

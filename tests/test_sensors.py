@@ -107,6 +107,30 @@ def test_accelerometer_off_the_cm_reads_the_centripetal_term():
     assert f[0] == pytest.approx([0.0, 1.5, 0.0])
 
 
+def test_compiled_readings_are_numpys_clip_of_truth_plus_errors_to_the_bit():
+    """readings_rows and imu_rows (the node's few rows a step) against the numpy forms
+    they replace: np.clip(truth + errors, -range, range), NaN kept, infinite ranges, and
+    the lever arm's specific force of specific_force_at."""
+    from chute_sim.sensors.kinematics import imu_rows
+    from chute_sim.sensors.noise import readings_rows
+    rng = np.random.default_rng(12)
+    truth = rng.normal(scale=3.0, size=(40, 3))
+    truth[5, 1] = np.nan
+    errors = rng.normal(size=(40, 3))
+    limit = np.array([2.0, np.inf, 0.5])
+    out = np.empty((40, 3))
+    readings_rows(truth, errors, limit, out)
+    assert np.array_equal(out, np.clip(truth + errors, -limit, limit), equal_nan=True)
+    omega, alpha, f_cm = (rng.normal(size=(40, 3)) for _ in range(3))
+    r = np.array([0.3, -0.2, 1.1])
+    gyro_err, accel_err = rng.normal(size=(40, 3)), rng.normal(size=(40, 3))
+    got = imu_rows(np.column_stack([omega, alpha, f_cm]), r, gyro_err, accel_err, limit,
+                   np.full(3, 4.0))
+    assert np.array_equal(got[:, :3], np.clip(omega + gyro_err, -limit, limit))
+    f = specific_force_at(f_cm, omega, alpha, r)
+    assert np.array_equal(got[:, 3:], np.clip(f + accel_err, -4.0, 4.0))
+
+
 def test_gyro_saturates_at_its_range():
     spec = sensors({"imu": {"grade": "ideal", "gyro": {"range_rad_s": 1.0}}}).imu
     w, _ = Imu(spec, 1).measure([[3.0, -3.0, 0.5]], np.zeros((1, 3)), np.zeros((1, 3)))

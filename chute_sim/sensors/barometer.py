@@ -17,6 +17,7 @@ import numpy as np
 from chute_common import messages as M
 from chute_env import atmosphere
 
+from chute_sim.sensors.kinematics import point_rows
 from chute_sim.sensors.noise import ErrorModel, ErrorProcess, sensor_generator
 
 __all__ = ["BarometerSpec", "Barometer", "FRAME", "PRESSURE_TOPIC", "TEMPERATURE_TOPIC"]
@@ -58,6 +59,7 @@ class Barometer:
                                         sensor_generator(seed, "barometer.temperature"))
         self.pressure_variance = float(spec.pressure.variance(spec.period_s)[0])
         self.temperature_variance = float(spec.temperature.variance(spec.period_s)[0])
+        self._r = np.array(spec.position_m, dtype=float)
 
     def measure(self, altitude_m):
         """Readings (pressure Pa (n,), temperature K (n,)) at the sensor's altitudes (n,), m."""
@@ -69,7 +71,22 @@ class Barometer:
 
     def messages(self, t_s, pressure_Pa, temperature_K) -> tuple[list, list]:
         """(FluidPressure bytes, Temperature bytes) of readings at times t_s (n,)."""
-        ns = M.stamps_ns(np.asarray(t_s, dtype=float).reshape(-1))
+        return self.pack(M.stamps_ns(np.asarray(t_s, dtype=float).reshape(-1)), pressure_Pa,
+                         temperature_K)
+
+    def pack(self, ns, pressure_Pa, temperature_K) -> tuple[list, list]:
+        """(FluidPressure bytes, Temperature bytes) of readings stamped ns (n,) int64."""
         celsius = np.asarray(temperature_K, dtype=float) - KELVIN_AT_0C
         return (M.fluid_pressure_bytes_many(ns, FRAME, pressure_Pa, self.pressure_variance),
                 M.temperature_bytes_many(ns, FRAME, celsius, self.temperature_variance))
+
+    def items(self, bit: int, truth, rows, t, ns) -> list:
+        """(topic, publication ns, stamp ns, bit, bytes) of the samples ``rows`` (times t
+        s) of a :class:`~chute_sim.sensors.truth.PayloadTruth` stamped ns
+        (SensorSuite.messages): the pressures, then the temperatures."""
+        t = truth.table[rows]
+        z = point_rows(t[:, 9:12], t[:, 12:16], self._r)[:, 2]
+        press, temps = self.pack(ns, *self.measure(z))
+        stamps = ns.tolist()
+        return ([(PRESSURE_TOPIC, k, k, bit, b) for k, b in zip(stamps, press)]
+                + [(TEMPERATURE_TOPIC, k, k, bit, b) for k, b in zip(stamps, temps)])

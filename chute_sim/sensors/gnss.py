@@ -19,6 +19,7 @@ import numpy as np
 
 from chute_common import messages as M
 
+from chute_sim.sensors.kinematics import point_rows
 from chute_sim.sensors.noise import ErrorModel, ErrorProcess, sensor_generator
 
 __all__ = ["GnssSpec", "Gnss", "FRAME", "TOPIC"]
@@ -55,7 +56,8 @@ class Gnss:
     def __init__(self, spec: GnssSpec, site, seed: int):
         self.spec, self.site = spec, site
         self.error = ErrorProcess(spec.error, spec.period_s, sensor_generator(seed, "gnss"))
-        self.covariance = np.diag(spec.error.variance(spec.period_s)).reshape(-1).tolist()
+        self.covariance = tuple(np.diag(spec.error.variance(spec.period_s)).reshape(-1).tolist())
+        self._r = np.array(spec.position_m, dtype=float)
 
     def measure(self, t_s, antenna_map):
         """Fixes of the antenna's true map positions (n, 3) at times t_s (n,):
@@ -72,13 +74,26 @@ class Gnss:
     def messages(self, t_s, lat, lon, h, fix) -> list:
         """(publication time ns, NavSatFix bytes) of fixes at measurement times t_s (n,):
         the stamp's ns plus the latency's."""
-        ns = M.stamps_ns(np.asarray(t_s, dtype=float).reshape(-1))
+        return self.pack(M.stamps_ns(np.asarray(t_s, dtype=float).reshape(-1)), lat, lon, h,
+                         fix)
+
+    def items(self, bit: int, truth, rows, t, ns) -> list:
+        """(topic, publication ns, stamp ns, bit, bytes) of the fixes at the samples
+        ``rows`` (times t) of a :class:`~chute_sim.sensors.truth.PayloadTruth` stamped ns
+        (SensorSuite.messages)."""
+        tab = truth.table[rows]
+        antenna = point_rows(tab[:, 9:12], tab[:, 12:16], self._r)
+        fixes = self.pack(ns, *self.measure(t, antenna))
+        return [(TOPIC, log_ns, k, bit, b) for k, (log_ns, b) in zip(ns.tolist(), fixes)]
+
+    def pack(self, ns, lat, lon, h, fix) -> list:
+        """(publication time ns, NavSatFix bytes) of fixes stamped ns (n,) int64."""
         fix = np.asarray(fix, dtype=bool).reshape(-1)
         lat, lon, h = (np.asarray(v, dtype=float).reshape(-1) for v in (lat, lon, h))
         data = [None] * len(ns)
         service = self.spec.service
         for ok, status, cov, kind in ((True, "fix", self.covariance, "diagonal_known"),
-                                      (False, "no_fix", [0.0] * 9, "unknown")):
+                                      (False, "no_fix", (0.0,) * 9, "unknown")):
             rows = np.flatnonzero(fix == ok)
             if len(rows):
                 packed = M.nav_sat_fix_bytes_many(ns[rows], FRAME, status, service, lat[rows],

@@ -22,8 +22,8 @@ import numpy as np
 
 from chute_common import messages as M
 
+from chute_sim.sensors.kinematics import imu_rows, specific_force_rows
 from chute_sim.sensors.noise import ErrorModel, ErrorProcess, sensor_generator
-from chute_sim.sensors.kinematics import specific_force_rows
 
 __all__ = ["ImuSpec", "Imu", "FRAME", "TOPIC", "specific_force_at"]
 
@@ -68,16 +68,36 @@ class Imu:
         self.spec = spec
         self.gyro = ErrorProcess(spec.gyro, spec.period_s, sensor_generator(seed, "imu.gyro"))
         self.accel = ErrorProcess(spec.accel, spec.period_s, sensor_generator(seed, "imu.accel"))
-        self._gyro_cov = np.diag(spec.gyro.variance(spec.period_s)).reshape(-1).tolist()
-        self._accel_cov = np.diag(spec.accel.variance(spec.period_s)).reshape(-1).tolist()
+        self._gyro_cov = tuple(np.diag(spec.gyro.variance(spec.period_s)).reshape(-1).tolist())
+        self._accel_cov = tuple(np.diag(spec.accel.variance(spec.period_s)).reshape(-1).tolist())
+        self._r = np.array(spec.position_m, dtype=float)
 
     def measure(self, omega, f_cm, alpha):
         """Readings (rates (n, 3) rad/s, specific forces (n, 3) m/s^2) of the true body
         rates, CM specific forces and angular accelerations (n, 3), payload frame."""
-        f = specific_force_at(f_cm, omega, alpha, self.spec.position_m)
-        return self.gyro.apply(omega), self.accel.apply(f)
+        truth = np.column_stack([np.asarray(v, dtype=float).reshape(-1, 3)
+                                 for v in (omega, alpha, f_cm)])
+        out = self._readings(truth)
+        return out[:, 0:3], out[:, 3:6]
+
+    def _readings(self, truth):
+        n = len(truth)
+        return imu_rows(truth, self._r, self.gyro.draw(n), self.accel.draw(n),
+                         self.gyro.limit, self.accel.limit)
 
     def messages(self, t_s, omega_m, f_m) -> list:
         """The sensor_msgs/Imu bytes of readings at times t_s (n,)."""
-        ns = M.stamps_ns(np.asarray(t_s, dtype=float).reshape(-1))
+        return self.pack(M.stamps_ns(np.asarray(t_s, dtype=float).reshape(-1)), omega_m, f_m)
+
+    def pack(self, ns, omega_m, f_m) -> list:
+        """The sensor_msgs/Imu bytes of readings stamped ns (n,) int64."""
         return M.imu_cov_bytes_many(ns, FRAME, omega_m, f_m, self._gyro_cov, self._accel_cov)
+
+    def items(self, bit: int, truth, rows, t, ns) -> list:
+        """(topic, publication ns, stamp ns, bit, bytes) of the samples ``rows`` (times t
+        s) of a :class:`~chute_sim.sensors.truth.PayloadTruth` stamped ns
+        (SensorSuite.messages)."""
+        out = self._readings(truth.table[rows])
+        stamps = ns.tolist()
+        return [(TOPIC, k, k, bit, b)
+                for k, b in zip(stamps, self.pack(ns, out[:, 0:3], out[:, 3:6]))]

@@ -1,5 +1,6 @@
 """The sensors' rigid-body kinematics, compiled: the payload's truth at its sample rows, a
-point of the payload in map, the specific force at a point off the CM.
+point of the payload in map, the specific force at a point off the CM, and the IMU's
+readings of them (its errors added, saturated: :func:`chute_sim.sensors.noise.readings_rows`).
 
 The same operations in the same order as the numpy expressions they replace (each
 docstring gives it), so the same bits: a step of the dynamics node samples a few rows, and
@@ -14,8 +15,9 @@ import numpy as np
 
 from chute_common.jit import jit
 from chute_sim.core.rotation import cross as _cross     # np.cross's products, in its order
+from chute_sim.sensors.noise import readings_rows
 
-__all__ = ["truth_rows", "point_rows", "specific_force_rows"]
+__all__ = ["truth_rows", "point_rows", "specific_force_rows", "imu_rows"]
 
 
 @jit
@@ -77,4 +79,18 @@ def specific_force_rows(f_cm, omega, alpha, r):
         out[k, 0] = f_cm[k, 0] + a0 + d0
         out[k, 1] = f_cm[k, 1] + a1 + d1
         out[k, 2] = f_cm[k, 2] + a2 + d2
+    return out
+
+
+@jit
+def imu_rows(truth, r, gyro_errors, accel_errors, gyro_limit, accel_limit):
+    """(n, 6) readings (rates rad/s, specific forces m/s^2) of the IMU at r (3,) from truth
+    rows (n, >= 9: rates, angular accelerations, CM specific forces, as in
+    :func:`truth_rows`): :func:`specific_force_rows`, then each quantity's errors (n, 3)
+    added and saturated at +-limit (3,)."""
+    n = truth.shape[0]
+    f = specific_force_rows(truth[:, 6:9], truth[:, 0:3], truth[:, 3:6], r)
+    out = np.empty((n, 6))
+    readings_rows(truth[:, 0:3], gyro_errors, gyro_limit, out[:, 0:3])
+    readings_rows(f, accel_errors, accel_limit, out[:, 3:6])
     return out

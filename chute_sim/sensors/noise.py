@@ -106,6 +106,19 @@ def _recursion(start, phi, increments, out):
             out[k, j] = b
 
 
+@jit
+def readings_rows(truth, errors, limit, out):
+    """out = truth + errors, saturated at +-limit per column (``np.clip``: NaN stays NaN)."""
+    for k in range(truth.shape[0]):
+        for j in range(truth.shape[1]):
+            v = truth[k, j] + errors[k, j]
+            if v < -limit[j]:
+                v = -limit[j]
+            elif v > limit[j]:
+                v = limit[j]
+            out[k, j] = v
+
+
 class ErrorProcess:
     """The errors of one sensor quantity sampled every ``period_s`` (s), stateful: each
     :meth:`draw` continues where the last one stopped."""
@@ -125,6 +138,7 @@ class ErrorProcess:
         self.gm = start[n:] * sigma                      # stationary from the start
         self.rw = np.zeros(n)
         self._ahead = None                # errors drawn, not yet served (count, axes)
+        self.limit = np.array(model.range, dtype=float).reshape(n)   # saturation, u
 
     AHEAD = 256
     """Samples drawn at a time: a run takes a step's few samples at a time, and each draw
@@ -159,6 +173,7 @@ class ErrorProcess:
     def apply(self, truth) -> np.ndarray:
         """Readings (count, axes) of the true values (count, axes): truth + errors,
         saturated at +-range."""
-        truth = np.asarray(truth, dtype=float).reshape(-1, self.model.axes)
-        rng = np.asarray(self.model.range)
-        return np.clip(truth + self.draw(len(truth)), -rng, rng)
+        truth = np.ascontiguousarray(truth, dtype=float).reshape(-1, self.model.axes)
+        out = np.empty(truth.shape)
+        readings_rows(truth, self.draw(len(truth)), self.limit, out)
+        return out

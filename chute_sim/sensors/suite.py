@@ -69,23 +69,7 @@ class SensorSuite:
             if not len(rows):
                 continue
             t = t_s[rows]
-            ns = M.stamps_ns(t).tolist()
-            if sensor.name == "imu":
-                w, f = sensor.measure(truth.omega[rows], truth.specific_force[rows],
-                                      truth.alpha[rows])
-                items += [(sensor.topic, n, n, bit, b)
-                          for n, b in zip(ns, sensor.messages(t, w, f))]
-            elif sensor.name == "barometer":
-                z = truth.point(sensor.spec.position_m)[rows, 2]
-                p, temp = sensor.measure(z)
-                press, temps = sensor.messages(t, p, temp)
-                items += [(sensor.topics[0], n, n, bit, b) for n, b in zip(ns, press)]
-                items += [(sensor.topics[1], n, n, bit, b) for n, b in zip(ns, temps)]
-            else:
-                fixes = sensor.messages(t, *sensor.measure(t, truth.point(
-                    sensor.spec.position_m)[rows]))
-                items += [(sensor.topic, log_ns, n, bit, b)
-                          for n, (log_ns, b) in zip(ns, fixes)]
+            items += sensor.items(bit, truth, rows, t, M.stamps_ns(t))
         # publication time, then the sample's time (a late GNSS fix before the IMU sample
         # published with it), then the sensor; stable, so a sensor's own order is kept. The
         # order is the same whichever stretches of the run the samples come in.

@@ -21,9 +21,11 @@ class PayloadTruth:
     in map (n, 3) m, the attitude (n, 4) x y z w payload -> map, and the CM's velocity in
     map (n, 3) m/s."""
 
-    def __init__(self, omega, alpha, specific_force, position, quat_xyzw, velocity):
+    def __init__(self, omega, alpha, specific_force, position, quat_xyzw, velocity,
+                 table=None):
         self.omega, self.alpha, self.specific_force = omega, alpha, specific_force
         self.position, self.quat_xyzw, self.velocity = position, quat_xyzw, velocity
+        self.table = table      # the (n, 19) rows of kinematics.truth_rows, if built so
 
     def point(self, r_body) -> np.ndarray:
         """Map positions (n, 3) of the point r_body (3,) of the payload frame, m."""
@@ -39,4 +41,5 @@ def payload_truth(X, XDOT, specific_force_report) -> PayloadTruth:
                    np.asarray(XDOT, dtype=float).reshape(-1, 26),
                    np.asarray(specific_force_report, dtype=float).reshape(-1, 3))
     return PayloadTruth(omega=t[:, 0:3], alpha=t[:, 3:6], specific_force=t[:, 6:9],
-                        position=t[:, 9:12], quat_xyzw=t[:, 12:16], velocity=t[:, 16:19])
+                        position=t[:, 9:12], quat_xyzw=t[:, 12:16], velocity=t[:, 16:19],
+                        table=t)
