@@ -11,12 +11,14 @@ everything it subscribes to in bursts (every 20 ms, as chute_sim.recorder does) 
 the most the DDS delivery (Fast DDS 2.14 through rclpy, the nodes' QoS: reliable,
 keep-all) allows on this machine, whatever the physics costs.
 
-Two layouts:
+Three layouts:
 
 * ``dds``: the recorder subscribes to every topic (the graph before the recorder's feed);
 * ``feed``: the dynamics appends its own high-rate messages to a feed file
-  (chute_sim.feed.FeedWriter, as ``chute launch`` does) and the recorder reads them
-  from it (FeedReader) instead of subscribing; they are still published on DDS.
+  (chute_common.feed.FeedWriter) and the recorder reads them from it (FeedReader) instead
+  of subscribing; they are still published on DDS;
+* ``feeds``: the environment's answers through a feed of their own too (``chute launch``
+  since the environment's feed): the recorder takes nothing high-rate over DDS.
 
 Prints the median real-time factor (74 s of simulated time at 16 air samples a second),
 and each process's CPU per air sample.
@@ -61,7 +63,7 @@ def _node(role: str, steps: int, layout: str, feed: str) -> None:
     from std_msgs.msg import String
 
     from chute_common.ros import Waiter, drain
-    from chute_sim.feed import FeedReader, FeedWriter
+    from chute_common.feed import FeedReader, FeedWriter
     rclpy.init()
     node = rclpy.create_node(f"floor_{role}")
     qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
@@ -78,7 +80,7 @@ def _node(role: str, steps: int, layout: str, feed: str) -> None:
         got = [0]
         subs = [sub(t, lambda m: got.__setitem__(0, got[0] + 1)) for t in WAITED]
         waiter = Waiter(node, [s for s, _ in subs])
-        writer = FeedWriter(feed) if layout == "feed" else None
+        writer = FeedWriter(feed) if layout != "dds" else None
         needed = ["/chute/canopy/pose", "/chute/payload/pose", "/chute/state"]
         if layout == "dds":
             needed = list(pubs)
@@ -113,29 +115,39 @@ def _node(role: str, steps: int, layout: str, feed: str) -> None:
     if role == "environment":
         pubs = {t: node.create_publisher(String, t, qos) for t, _ in ENVIRONMENT}
         data = {t: payload(n) for t, n in ENVIRONMENT}
+        env_writer = FeedWriter(_env_feed(feed)) if layout == "feeds" else None
 
         def answer(topics):
+            if env_writer is not None:          # the feed first, as chute_env.node does
+                for t, _ in topics:
+                    env_writer.add(t, data[t])
+                env_writer.flush()
             for t, _ in topics:
                 pubs[t].publish(data[t])
         subs = [sub("/chute/canopy/pose", lambda m: answer(ENVIRONMENT[:1])),
                 sub("/chute/payload/pose", lambda m: answer(ENVIRONMENT[1:]))]
-        pause, reader = 0.0, None
+        pause, readers = 0.0, []
     else:
+        readers = []
         if role == "recorder":
-            names = [t for t, _ in ENVIRONMENT]
+            names = [t for t, _ in ENVIRONMENT] if layout != "feeds" else []
             if layout == "dds":
                 names += [t for t, _, _ in DYNAMICS]
-            reader = FeedReader(feed) if layout == "feed" else None
+            readers = [FeedReader(f) for f in {"dds": [], "feed": [feed],
+                                               "feeds": [feed, _env_feed(feed)]}[layout]]
         else:
-            names, reader = ["/chute/state"], None
+            names = ["/chute/state"]
         subs = [sub(t, lambda m: None) for t in names]
         pause = 0.02
-    waiter = Waiter(node, [s for s, _ in subs])
+    waiter = Waiter(node, [s for s, _ in subs]) if subs else None
     c0 = start = None
     last = time.monotonic()
     while True:
-        waiter.wait(0.05)
-        n = drain(subs) + (len(reader.read()) if reader is not None else 0)
+        if waiter is not None:
+            waiter.wait(0.05)
+        else:                               # nothing on DDS: the feeds only
+            time.sleep(0.05)
+        n = drain(subs) + sum(len(r.read()) for r in readers)
         if n:
             if start is None:
                 start, c0 = time.monotonic(), _cpu()
@@ -145,6 +157,11 @@ def _node(role: str, steps: int, layout: str, feed: str) -> None:
         if pause:
             time.sleep(pause)
     print(f"{role} 0 {(_cpu() - c0) / steps * 1e3:.4f}", flush=True)
+
+
+def _env_feed(feed: str) -> str:
+    """The environment's feed beside the dynamics' one."""
+    return str(Path(feed).with_name("environment.feed"))
 
 
 def run_once(steps: int, layout: str) -> dict:
@@ -175,7 +192,7 @@ def main(argv=None) -> int:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--steps", type=int, default=1175, help="air samples (1175: 73.4 s)")
     a = ap.parse_args(argv)
-    for layout in ("dds", "feed"):
+    for layout in ("dds", "feed", "feeds"):
         runs = [run_once(a.steps, layout) for _ in range(a.repeats)]
         rtf = [a.steps * AIR_SAMPLE_S / r["dynamics"][0] for r in runs]
         cpu = {role: statistics.median(r[role][1] for r in runs) for role in runs[0]}

@@ -184,7 +184,7 @@ BODY = """\
 | the recorder, `mcap` | the `.mcap` up to the last chunk written: `BagWriter` writes a chunk every 0.5 s (the recorder's timer), when its oldest message is 1 s old and at 1 MiB, so at most ~0.5-1 s of messages (the chunk in memory) is lost; no summary section, no footer, no `metadata.yaml`: rosbags and `ros2 bag` refuse it; `logs/dynamics.feed` still holds every message of the feed's topics (`chute bag-repair` does not read it) | `chute bag-repair DIR/bag` |
 | the recorder, `sqlite3` | every message received (each write is committed, WAL journal beside the database); no `metadata.yaml`; `logs/dynamics.feed` still holds every message of the feed's topics (`chute bag-repair` does not read it) | `chute bag-repair DIR/bag` |
 | the dynamics | everything it published up to then (the recorder closes the bag, with the feed read to its end; a torn last record of the feed is dropped and named in the summary's `feed_problem`, the feed kept in `logs/`); the launcher stops the others and exits 3 | none |
-| the environment or the analysis | the run goes on (air fallback; linearizations missing), summary says so | restart the environment by hand (above) |
+| the environment or the analysis | the run goes on (air fallback; linearizations missing), summary says so; every answer the environment published is in the bag (a torn last record of `logs/environment.feed` is dropped and named in `feed_problem`) | restart the environment by hand (above): it goes on in `logs/environment.feed.1` |
 
 `chute bag-repair BAG [--out DIR]` reads the storage file from its start, record by
 record (MCAP: schemas, channels and the messages of every complete chunk whose size

@@ -7,7 +7,8 @@ with the pose's stamp (docs/interfaces.md): ``/chute/env/wind/canopy``,
 
 Parameters (:data:`PARAMETERS`): ``scenario`` (path: its ``environment`` section,
 ``payload.cm_to_cp_m``, ``model.air_data_point`` and ``integration.t_max_s`` are read),
-``frame_id`` (``map``), ``wait_for_subscribers_s``. Poses that are not finite, not unit
+``frame_id`` (``map``), ``wait_for_subscribers_s``, ``feed_path`` (its answers also to
+a file for the recorder, :mod:`chute_common.feed`). Poses that are not finite, not unit
 quaternions, in another frame or outside the atmosphere are refused (the log says what
 was received and what was expected), counted in ``/diagnostics``; the node never stops
 on one.
@@ -67,6 +68,13 @@ PARAMETERS = {
                     "before answering poses."),
     "frame_id": dict(default="map", read_only=True,
                      description="World frame of the poses it answers and of its answers."),
+    "feed_path": dict(default="", read_only=True,
+                      description="Also append its answers (chute_common.feed."
+                                  "ENVIRONMENT_TOPICS) to this file, for a recorder reading "
+                                  "it (chute launch); if it exists (an environment restarted "
+                                  "beside a run), to its next part, path.1, path.2, ...; "
+                                  "empty: do not. A subscriber on those topics is then not "
+                                  "waited for."),
 }
 """Every parameter of the node (docs/interfaces.md): default, range, description."""
 
@@ -82,6 +90,7 @@ def main(args=None) -> int:
     import rclpy.duration
     from rclpy.node import Node
 
+    from chute_common.feed import ENVIRONMENT_TOPICS, FeedWriter
     from chute_common.ros import (PARAMETER, Waiter, declare, drain, message_class,
                                   pose_from_cdr, qos_profile, run_node)
 
@@ -93,6 +102,15 @@ def main(args=None) -> int:
             if not path:
                 raise ConfigError(PARAMETER, "scenario", path, "a scenario YAML path is required")
             self.frame_id = params["frame_id"]
+            self.feed = None            # the recorder's feed (chute_common.feed), if asked for
+            if params["feed_path"]:
+                try:
+                    # a restarted environment goes on in the feed's next part
+                    self.feed = FeedWriter(params["feed_path"], next_part=True)
+                except OSError as exc:
+                    raise ConfigError(PARAMETER, "feed_path", params["feed_path"],
+                                      f"a new file in an existing folder: {exc.strerror}") from None
+            fed = ENVIRONMENT_TOPICS if self.feed is not None else ()
             # publishers first: discovery runs while the air mass is built below
             self.pubs = {n: self.create_publisher(message_class(t), n,
                                                   qos_profile("reliable", 100, keep_all=True))
@@ -109,7 +127,7 @@ def main(args=None) -> int:
             deadline = time.monotonic() + wait
             while wait > 0 and time.monotonic() < deadline and any(
                     p.get_subscription_count() == 0 for n, p in self.pubs.items()
-                    if n != "/diagnostics"):
+                    if n != "/diagnostics" and n not in fed):
                 rclpy.spin_once(self, timeout_sec=0.01)
             # only now subscribe to the poses: a dynamics waiting for this node (its
             # subscriptions) then starts when every answer can be heard
@@ -164,8 +182,18 @@ def main(args=None) -> int:
             gust and the atmosphere, which only recorders read."""
             out, self.outbox = self.outbox, []
             out.sort(key=lambda item: item[0] not in _WAITED)       # stable
+            feed = self.feed
+            if feed is not None and out:        # first: published means recorded
+                for topic, data in out:
+                    feed.add(topic, data)
+                feed.flush()
             for topic, data in out:
                 self.pubs[topic].publish(data)
+
+        def close(self):
+            """The feed goes with the node (chute_common.ros.run_node)."""
+            if self.feed is not None:
+                self.feed.close()
 
         def _diagnostics(self):
             level = "WARN" if self.counts["refused"] else "OK"

@@ -36,7 +36,7 @@ from chute_common.ros import (PARAMETER, SetParametersResult, Waiter, declare, d
                               message_class, qos_profile, run_node, twist_from_cdr)
 
 from chute_sim.air_input import CANOPY, ENVIRONMENT_NODE, PAYLOAD, AirInput
-from chute_sim.feed import FEED_TOPICS, FeedWriter
+from chute_common.feed import DYNAMICS_TOPICS, FeedWriter
 from chute_sim.outputs import write_summary
 from chute_sim.scenario import load_scenario
 from chute_sim.sensors.suite import TOPICS as SENSOR_TOPICS
@@ -77,7 +77,7 @@ PARAMETERS = {
                                      "do not)."),
     "feed_path": dict(default="", read_only=True,
                       description="Also append the messages of the feed's topics "
-                                  "(chute_sim.feed.FEED_TOPICS) to this new file, for a "
+                                  "(chute_common.feed.DYNAMICS_TOPICS) to this new file, for a "
                                   "recorder reading it (chute launch); empty: do not. A "
                                   "subscriber on those topics is then not waited for."),
     "progress": dict(default=False,
@@ -151,7 +151,7 @@ class DynamicsNode(Node):
         if self.sim.staging is not None:
             self._serve_command_services()
         self.air = AirInput(self.scenario.air_input, self.scenario.environment)
-        self.feed = None                # the recorder's feed (chute_sim.feed), if asked for
+        self.feed = None                # the recorder's feed (chute_common.feed), if asked for
         if self.params["feed_path"]:
             try:
                 self.feed = FeedWriter(self.params["feed_path"])
@@ -259,19 +259,28 @@ class DynamicsNode(Node):
 
     # -- output ----------------------------------------------------------------------
     def _publish(self, items):
+        # the recorder's feed first: a message published is then in the feed even if the
+        # process is killed before the next line
         feed = self.feed
+        if feed is not None:
+            for topic, data in items:
+                feed.add(topic, data)
+            feed.flush()
         for topic, data in items:
             self.pubs[topic].publish(data)
             self.published[topic] += 1
-            if feed is not None:
-                feed.add(topic, data)
-        if feed is not None:
-            feed.flush()
 
     def _publish_sensors(self, until_ns, rtf=None, stop=None) -> None:
         """Publish the sensors' messages due by ``until_ns`` (all with None); in realtime
         (``rtf``) each when the wall clock reaches its time."""
         queue = self._sensor_queue
+        feed = self.feed
+        k = 0
+        if rtf is None and feed is not None:    # the feed first, as in _publish
+            while k < len(queue) and (until_ns is None or queue[k][1] <= until_ns):
+                feed.add(queue[k][0], queue[k][2])
+                k += 1
+            feed.flush()
         k = 0
         while k < len(queue) and (until_ns is None or queue[k][1] <= until_ns):
             topic, ns, data = queue[k]
@@ -280,16 +289,13 @@ class DynamicsNode(Node):
                 while not stop and time.monotonic() < target:
                     self.waiter.wait(min(target - time.monotonic(), 0.05))
                     drain(self._air_subs)
+                if feed is not None:
+                    feed.add(topic, data)
+                    feed.flush()
             self.pubs[topic].publish(data)
             self.published[topic] += 1
-            if self.feed is not None:
-                self.feed.add(topic, data)
-                if rtf is not None:
-                    self.feed.flush()
             k += 1
         del queue[:k]
-        if self.feed is not None:
-            self.feed.flush()
 
     def _take_sensors(self) -> None:
         """The sensors' messages of the steps just taken, queued in publication order."""
@@ -385,7 +391,7 @@ class DynamicsNode(Node):
         """What still keeps the run from starting (empty when it may start)."""
         missing = []
         subscribed = set()
-        fed = FEED_TOPICS if self.feed is not None else ()
+        fed = DYNAMICS_TOPICS if self.feed is not None else ()
         for name, pub in self.pubs.items():
             infos = self.get_subscriptions_info_by_topic(name)
             subscribed |= {i.node_name for i in infos}

@@ -12,10 +12,11 @@ message, with the QoS its publishers offer as the graph reports them (as Jazzy's
 or SIGTERM; see docs/reliability.md for what a SIGKILL leaves.
 
 With ``feed_path`` (``chute launch`` sets it) the dynamics node's high-rate topics
-(:data:`chute_sim.feed.FEED_TOPICS`) come from the feed file the dynamics appends them to,
-not over DDS, where their delivery to this one reader was most of the lockstep graph's CPU
-(:mod:`chute_sim.feed`); the same bytes, logged the same way, read to the file's end when
-the recorder closes.
+(:data:`chute_common.feed.DYNAMICS_TOPICS`) come from the feed file the dynamics appends
+them to, not over DDS, where their delivery to this one reader was most of the lockstep
+graph's CPU (:mod:`chute_common.feed`); with ``environment_feed_path`` the environment's
+answers (:data:`~chute_common.feed.ENVIRONMENT_TOPICS`) come from its feed the same way.
+The same bytes, logged the same way, each feed read to its end when the recorder closes.
 
 ``/tf`` and ``/tf_static`` are not on the wire (no tf2 message package exists for rclpy on
 PyPI): the recorder writes them itself, ``/tf`` from each ``/chute/state`` it records
@@ -31,8 +32,8 @@ import sys
 import time
 from pathlib import Path
 
+from chute_common.feed import DYNAMICS_TOPICS, ENVIRONMENT_TOPICS, FeedReader
 from chute_sim.bag import BagWriter
-from chute_sim.feed import FEED_TOPICS, FeedReader
 from chute_sim.topics import TOPICS
 
 __all__ = ["log_time_ns", "RECORD_PATTERN", "PARAMETERS", "graph_qos", "main"]
@@ -47,11 +48,19 @@ PARAMETERS = {
     "stats_file": dict(default="", read_only=True,
                        description="Write message counts here when closing."),
     "feed_path": dict(default="", read_only=True,
-                      description="Take the feed's topics (chute_sim.feed.FEED_TOPICS) from "
-                                  "this file, which the dynamics node writes, instead of "
-                                  "subscribing to them; empty: subscribe to every topic."),
+                      description="Take the dynamics' feed topics (chute_common.feed."
+                                  "DYNAMICS_TOPICS) from this file, which the dynamics node "
+                                  "writes, instead of subscribing to them; empty: subscribe."),
+    "environment_feed_path": dict(
+        default="", read_only=True,
+        description="Take the environment's answers (chute_common.feed.ENVIRONMENT_TOPICS) "
+                    "from this file, which the environment node writes, instead of "
+                    "subscribing to them; empty: subscribe."),
 }
 """Every parameter of the node (docs/interfaces.md): default, range, description."""
+FEEDS = {"feed_path": ("feed", DYNAMICS_TOPICS, "dynamics"),
+         "environment_feed_path": ("environment_feed", ENVIRONMENT_TOPICS, "environment")}
+"""Each feed parameter: its key in the stats file, its topics, the node that writes it."""
 
 BATCH_S = 0.02          # the recorder wakes at most ~50 times a second
 RECORD_PATTERN = re.compile(r"^(/chute/.*|/diagnostics|/clock)$")
@@ -116,9 +125,10 @@ def main(args=None) -> int:
             path = params["bag_path"]
             if not path:
                 raise ConfigError(PARAMETER, "bag_path", path, "a new bag folder is required")
-            feed = params["feed_path"]
-            if feed and not Path(feed).parent.is_dir():      # before the bag is made
-                raise ConfigError(PARAMETER, "feed_path", feed, "a file in an existing folder")
+            for name in FEEDS:
+                feed = params[name]
+                if feed and not Path(feed).parent.is_dir():      # before the bag is made
+                    raise ConfigError(PARAMETER, name, feed, "a file in an existing folder")
             self.writer = BagWriter(path, storage=params["storage"])
             self.types = {}
             self.subs = []
@@ -137,13 +147,16 @@ def main(args=None) -> int:
             # it is here (or the recorder closes): DDS keeps no order across topics
             self.scenario_seen = False
             self.held = []                  # (topic, bytes)
-            # the dynamics' own high-rate topics from its feed file, not over DDS
-            self.feed = FeedReader(feed) if feed else None
+            # the dynamics' and the environment's high-rate topics from their feed files,
+            # not over DDS: (stats key, reader, writing node)
+            self.feeds = [(key, FeedReader(params[name]), who)
+                          for name, (key, _, who) in FEEDS.items() if params[name]]
+            fed = {t for name, (_, topics, _) in FEEDS.items() if params[name] for t in topics}
             # the scenario first, so a burst taken at once (drain) starts with it
             for t in sorted(TOPICS.values(), key=lambda t: t.name != "/chute/scenario"):
                 if t.publisher == "recorder":
                     continue                # written here (/tf, /tf_static)
-                if self.feed is not None and t.name in FEED_TOPICS:
+                if t.name in fed:
                     self.types[t.name], self.qos[t.name] = t.msgtype, t.qos
                     self.counts[t.name] = 0
                     continue
@@ -189,8 +202,8 @@ def main(args=None) -> int:
             if self.waiter is None:
                 self._listen()
             drain(self._drained)
-            if self.feed is not None:
-                for name, data in self.feed.read():
+            for _, reader, _ in self.feeds:
+                for name, data in reader.read():
                     self._on(name, data)
             self.write_pending()
 
@@ -305,18 +318,18 @@ def main(args=None) -> int:
 
         def close(self):
             feed = {}
-            if self.feed is not None:       # what the dynamics wrote to the end
-                for name, data in self.feed.read():
+            for key, reader, who in self.feeds:     # what each node wrote, to the end
+                for name, data in reader.read():
                     self._on(name, data)
-                feed = {"feed": {"path": self.feed.path, "records": self.feed.records,
-                                 "torn_bytes": self.feed.torn_bytes,
-                                 "problem": self.feed.problem}}
-                if self.feed.torn_bytes or self.feed.problem:
+                feed[key] = {"path": reader.path, "parts": reader.parts,
+                             "records": reader.records, "torn_bytes": reader.torn_bytes,
+                             "problem": reader.problem}
+                if reader.torn_bytes or reader.problem:
                     self.get_logger().warn(
-                        f"feed {self.feed.path}: " + (self.feed.problem or
-                                                     f"a torn last record of {self.feed.torn_bytes} "
-                                                     "bytes (the dynamics stopped while writing it)"))
-                self.feed.close()
+                        f"feed {reader.path}: " + (reader.problem or
+                                                   f"a torn last record of {reader.torn_bytes} "
+                                                   f"bytes (the {who} stopped while writing it)"))
+                reader.close()
             self._release()                  # no scenario came: at their stamps
             self.write_pending()
             self.writer.close()

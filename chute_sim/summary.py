@@ -222,8 +222,9 @@ SUMMARY = (
         "nodes that ended before the run did, and their exit status", _LAUNCH),
     Key("bag_messages.*", "1", "launch", "", "", "messages the recorder wrote, per topic",
         _LAUNCH),
-    Key("feed_problem", "", "launch", "", "", "what was wrong with the dynamics' feed file "
-        "(a torn last record, a file that is no feed); the file is kept in logs/", _LAUNCH),
+    Key("feed_problem", "", "launch", "", "", "what was wrong with the dynamics' or the "
+        "environment's feed file (a torn last record, a file that is no feed); the file is "
+        "kept in logs/", _LAUNCH),
     Key("linearization", "", "analysis", "", "", "digest of linearization.json (the "
         "eigenvalues and modes at each analysis time are there, not here)", _LIN),
     Key("linearization.file", "", "analysis", "", "", "linearization.json", _LIN),

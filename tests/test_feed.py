@@ -1,12 +1,14 @@
-"""The recorder's feed file (chute_sim.feed): what the dynamics appends, the recorder reads
-back whole, however the writes and reads interleave."""
+"""The recorder's feed files (chute_common.feed): what the dynamics or the environment
+appends, the recorder reads back whole, however the writes and reads interleave, and a
+writer that replaces a killed one goes on in the feed's next part."""
 from __future__ import annotations
 
 import random
 
 import pytest
 
-from chute_sim.feed import FEED_TOPICS, MAGIC, FeedReader, FeedWriter
+from chute_common.feed import (DYNAMICS_TOPICS, ENVIRONMENT_TOPICS, FEED_TOPICS, MAGIC,
+                               FeedReader, FeedWriter)
 
 
 def _messages(rng, n):
@@ -93,3 +95,53 @@ def test_a_feed_path_that_cannot_be_read_is_named_not_fatal(tmp_path):
     (tmp_path / "dynamics.feed").mkdir()
     r = FeedReader(tmp_path / "dynamics.feed")
     assert r.read() == [] and "dynamics.feed" in r.problem and r.read() == []
+
+
+def test_the_topic_table_keeps_the_dynamics_indices_of_feed_1():
+    """A record names its topic by index: the environment's topics were appended after the
+    dynamics' twelve, whose indices are those of the first version of the format."""
+    assert DYNAMICS_TOPICS == (
+        "/clock", "/chute/canopy/pose", "/chute/payload/pose", "/chute/canopy/odom",
+        "/chute/payload/odom", "/chute/riser/force", "/chute/payload/imu",
+        "/chute/payload/baro", "/chute/payload/temperature", "/chute/payload/gnss",
+        "/chute/state", "/chute/markers")
+    assert FEED_TOPICS == DYNAMICS_TOPICS + ENVIRONMENT_TOPICS
+    assert set(ENVIRONMENT_TOPICS) == {"/chute/env/wind", "/chute/env/wind/canopy",
+                                       "/chute/env/gust", "/chute/env/atmosphere"}
+
+
+def test_a_writer_replacing_a_killed_one_goes_on_in_the_next_part(tmp_path):
+    """An environment killed mid-write and restarted with the run's parameters: the new
+    writer takes environment.feed.1 (then .2), the reader gives every whole record of the
+    first part, drops and counts its torn tail, and goes on in the next parts, in order."""
+    rng = random.Random(9)
+    path = tmp_path / "environment.feed"
+    first = _messages(rng, 40)
+    w = FeedWriter(path, next_part=True)
+    assert w.path == str(path) and w.part == 0
+    for topic, data in first:
+        w.add(topic, data)
+    w.flush()
+    with open(path, "ab") as f:                       # killed inside its next record
+        f.write(bytes([1]) + (50).to_bytes(4, "little") + bytes(20))
+    r = FeedReader(path)
+    assert r.read() == first and r.torn_bytes == 25
+    with pytest.raises(FileExistsError):
+        FeedWriter(path)                              # only a replacement goes on
+    second, third = _messages(rng, 30), _messages(rng, 5)
+    w2 = FeedWriter(path, next_part=True)
+    assert w2.path == f"{path}.1" and w2.part == 1
+    for topic, data in second:
+        w2.add(topic, data)
+    w2.flush()
+    got = r.read()
+    w3 = FeedWriter(path, next_part=True)
+    assert w3.path == f"{path}.2"
+    for topic, data in third:
+        w3.add(topic, data)
+    w3.close()
+    got += r.read()
+    assert got == second + third
+    assert r.records == len(first) + len(second) + len(third)
+    assert r.torn_bytes == 25 and r.problem is None
+    assert r.parts == [str(path), f"{path}.1", f"{path}.2"]

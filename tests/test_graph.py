@@ -165,16 +165,25 @@ def test_launched_graph_publishes_every_topic_with_its_type(tmp_path):
     assert found["/chute/scenario"][1] == 1
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["status"] == "complete" and summary["end_reason"] == "t_max"
-    # the dynamics' high-rate topics came through its feed (chute_sim.feed), every
+    # the dynamics' high-rate topics came through its feed (chute_common.feed), every
     # message it published on them, and the feed was deleted once read whole
-    from chute_sim.feed import FEED_TOPICS
+    from chute_common.feed import DYNAMICS_TOPICS, ENVIRONMENT_TOPICS
     stats = json.loads((tmp_path / "run" / "logs" / "recorder.json").read_text())
     published = summary["published"]
-    assert stats["feed"]["records"] == sum(published[t] for t in FEED_TOPICS) > 900
+    assert stats["feed"]["records"] == sum(published[t] for t in DYNAMICS_TOPICS) > 900
     assert stats["feed"]["torn_bytes"] == 0 and stats["feed"]["problem"] is None
-    assert all(found[t][1] == published[t] for t in FEED_TOPICS), \
-        {t: (found[t][1], published[t]) for t in FEED_TOPICS}
+    assert all(found[t][1] == published[t] for t in DYNAMICS_TOPICS), \
+        {t: (found[t][1], published[t]) for t in DYNAMICS_TOPICS}
     assert not (tmp_path / "run" / "logs" / "dynamics.feed").exists()
+    # and the environment's answers through its own: one of each topic per pose it was
+    # sent, every one in the bag (the dynamics accepted both winds of every step)
+    env = stats["environment_feed"]
+    assert env["records"] == 4 * steps and env["torn_bytes"] == 0 and env["problem"] is None
+    assert env["parts"] == [str(tmp_path / "run.partial" / "logs" / "environment.feed")]
+    assert all(found[t][1] == steps for t in ENVIRONMENT_TOPICS), \
+        {t: found[t][1] for t in ENVIRONMENT_TOPICS}
+    assert summary["air_input"]["accepted"] == 2 * steps
+    assert not (tmp_path / "run" / "logs" / "environment.feed").exists()
 
 
 def _launch_in_background(case, out, *extra):

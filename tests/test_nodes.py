@@ -196,6 +196,13 @@ def run_node_process(module: str, params: list, env: dict, timeout=90):
     ("chute_sim.recorder", ["feed_path:=/no_such_folder/dynamics.feed",
                             "bag_path:=/tmp/never_made_bag"],
      "feed_path = '/no_such_folder/dynamics.feed' (a file in an existing folder)"),
+    ("chute_env.node", ["feed_path:=/no_such_folder/environment.feed"],
+     "feed_path = '/no_such_folder/environment.feed' (a new file in an existing folder: "
+     "No such file or directory)"),
+    ("chute_sim.recorder", ["environment_feed_path:=/no_such_folder/environment.feed",
+                            "bag_path:=/tmp/never_made_bag"],
+     "environment_feed_path = '/no_such_folder/environment.feed' (a file in an existing "
+     "folder)"),
 ])
 def test_a_bad_ros_parameter_is_exit_2_and_one_line_naming_it(module, params, words):
     scenario = [] if any(p.startswith("scenario:=") for p in params) else [f"scenario:={CASE}"]

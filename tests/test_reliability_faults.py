@@ -131,6 +131,15 @@ def test_a_killed_environment_is_replaced_by_the_fallback_and_a_restarted_one_is
     assert late and all({kv.key: kv.value for kv in d.values}["air_source"] == "environment"
                         for d in late)
     bag_reads_whole(out)
+    # the answers of both environments are in the bag: the first one's feed, then the
+    # part the restarted one went on in (chute_common.feed)
+    stats = json.loads((out / "logs" / "recorder.json").read_text())
+    env = stats["environment_feed"]
+    assert [Path(p).name for p in env["parts"]] == ["environment.feed", "environment.feed.1"]
+    assert env["problem"] is None and env["records"] > 0
+    counts = stats["messages"]
+    assert counts["/chute/env/wind"] == counts["/chute/env/gust"] == \
+        counts["/chute/env/atmosphere"] > 0
     record_property("node_faults_injected", 1)
     record_property("node_faults_handled", 1)
 

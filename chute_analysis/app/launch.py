@@ -482,8 +482,9 @@ def launch(case, out, *, mode="lockstep", rtf=None, domain_id=None, env=True,
     status, message, code = "complete", None, 0
     ready = logs / "recorder.ready"
     # the dynamics' high-rate messages reach the recorder through this file, not DDS
-    # (chute_sim.feed: their delivery to the recorder was most of the graph's CPU)
+    # (chute_common.feed: their delivery to the recorder was most of the graph's CPU)
     feed = logs / "dynamics.feed"
+    env_feed = logs / "environment.feed"        # the environment's answers, the same way
 
     def params(role, values):
         return _write_params(logs / f"{role}.params.yaml", NODE_NAMES[role], values)
@@ -502,7 +503,8 @@ def launch(case, out, *, mode="lockstep", rtf=None, domain_id=None, env=True,
         marks["forkserver_ready"] = time.monotonic()
         fork("recorder", {"bag_path": str(work / "bag"), "storage": storage,
                           "ready_file": str(ready), "stats_file": str(logs / "recorder.json"),
-                          "feed_path": str(feed)})
+                          "feed_path": str(feed),
+                          "environment_feed_path": str(env_feed) if env else ""})
         if stop:
             raise _Stopped()
         wait_nodes = ["chute_recorder"]
@@ -523,7 +525,8 @@ def launch(case, out, *, mode="lockstep", rtf=None, domain_id=None, env=True,
                                    "logs/view.log)")
             wait_nodes.append("chute_view")
         if env:
-            fork("environment", {"scenario": str(case), "wait_for_subscribers_s": 30.0})
+            fork("environment", {"scenario": str(case), "wait_for_subscribers_s": 30.0,
+                                 "feed_path": str(env_feed)})
             wait_nodes.append("chute_environment")
         if analysis:
             fork("analysis", {"scenario": str(case),
@@ -616,8 +619,10 @@ def launch(case, out, *, mode="lockstep", rtf=None, domain_id=None, env=True,
         if rec is not None:
             codes["recorder"] = rec.stop(sig)
         marks["recorder_stopped"] = time.monotonic()
-        if codes.get("recorder") == 0 and _feed_recorded(logs):
-            feed.unlink(missing_ok=True)     # every record of it is in the bag
+        if codes.get("recorder") == 0:
+            for key in ("feed", "environment_feed"):
+                for part in _feed_recorded(logs, key):
+                    Path(part).unlink(missing_ok=True)     # every record of it is in the bag
         server.close()
         for s, h in previous.items():
             signal.signal(s, h)
@@ -635,13 +640,16 @@ def launch(case, out, *, mode="lockstep", rtf=None, domain_id=None, env=True,
     return code
 
 
-def _feed_recorded(logs: Path) -> bool:
-    """Did the recorder read the dynamics' feed whole (its stats say so)?"""
+def _feed_recorded(logs: Path, key: str) -> list:
+    """The files of the feed ``key`` of the recorder's stats (``feed``: the dynamics',
+    ``environment_feed``) if it read them whole (its stats say so), else none."""
     try:
-        f = json.loads((logs / "recorder.json").read_text()).get("feed") or {}
+        f = json.loads((logs / "recorder.json").read_text()).get(key) or {}
     except (OSError, ValueError):
-        return False
-    return bool(f) and not f.get("torn_bytes") and not f.get("problem")
+        return []
+    if not f or f.get("torn_bytes") or f.get("problem"):
+        return []
+    return [p for p in f.get("parts", [f.get("path")]) if p]
 
 
 class _Stopped(Exception):
@@ -694,11 +702,16 @@ def _summary(work: Path, status, message, t0, marks, domain, options, codes) -> 
     if rec.exists():
         stats = json.loads(rec.read_text())
         s["bag_messages"] = stats.get("messages", {})
-        f = stats.get("feed") or {}
-        if f.get("torn_bytes") or f.get("problem"):
-            s["feed_problem"] = f.get("problem") or (
-                f"the feed's last record is torn ({f['torn_bytes']} bytes): the dynamics "
-                "stopped while writing it; logs/dynamics.feed is kept")
+        problems = []
+        for key, who, whose in (("feed", "dynamics", "dynamics'"),
+                                ("environment_feed", "environment", "environment's")):
+            f = stats.get(key) or {}
+            if f.get("torn_bytes") or f.get("problem"):
+                problems.append(f.get("problem") or (
+                    f"the {whose} feed's last record is torn ({f['torn_bytes']} bytes): the "
+                    f"{who} stopped while writing it; logs/{who}.feed is kept"))
+        if problems:
+            s["feed_problem"] = "; ".join(problems)
     end = marks.get("recorder_stopped", time.monotonic())
     s.update({"launch": options, "launch_wall_time_s": end - t0, "ros_domain_id": domain,
               "mode": options["mode"], "node_exit_codes": codes,
