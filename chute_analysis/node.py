@@ -1,8 +1,10 @@
 """The analysis node (``chute-analysis``): frozen-point linearization during a run.
 
-Subscribes to ``/chute/state`` (the model's state and held air, by name) and
-``/chute/scenario``; at the scenario's analysis times (``analysis.every_s`` of sim time
-and ``analysis.times_s``, which fall on output times) it linearizes the model about the
+Subscribes to ``/chute/state`` (the model's state and held air, by name; with
+``feed_path``, as ``chute launch`` starts it, read from the dynamics' feed file instead,
+:mod:`chute_common.feed`) and ``/chute/scenario``; at the scenario's analysis times
+(``analysis.every_s`` of sim time and ``analysis.times_s``, which fall on output times)
+it linearizes the model about the
 ripple-filtered reference there (:mod:`chute_analysis.stability.ripple`: the fast riser
 pair's ripple removed over +-1 ripple period of received states, so each table is
 published about 0.65 s of sim time after its stamp) and publishes the modes on
@@ -100,6 +102,10 @@ PARAMETERS = {
                         description="Write the linearization list here (JSON) when stopping."),
     "mode": dict(default="lockstep", choices=("lockstep", "realtime", "free"), read_only=True,
                  description="The run's mode, for the record."),
+    "feed_path": dict(default="", read_only=True,
+                      description="Take /chute/state from this feed file (the dynamics' feed, "
+                                  "chute_common.feed; chute launch gives it) instead of "
+                                  "subscribing to it; empty: subscribe."),
 }
 """Every parameter of the node (docs/interfaces.md): default, range, description."""
 
@@ -111,14 +117,22 @@ def main(args=None) -> int:
 
     import numpy as np
 
-    from chute_common.ros import (Waiter, declare, drain, joint_state_from_cdr, message_class,
-                                  qos_profile, run_node)
+    from chute_common.feed import FeedReader
+    from chute_common.ros import (PARAMETER, Waiter, declare, drain, joint_state_from_cdr,
+                                  message_class, qos_profile, run_node)
     from chute_sim.frames import e_to_map
 
     class AnalysisNode(Node):
         def __init__(self):
             super().__init__("chute_analysis")
             self.params = {name: declare(self, name, **spec) for name, spec in PARAMETERS.items()}
+            feed = self.params["feed_path"]
+            if feed and not Path(feed).parent.is_dir():
+                raise ConfigError(PARAMETER, "feed_path", feed, "a file in an existing folder")
+            # the states from the dynamics' feed file, not over DDS (chute launch): one
+            # remote delivery less every output time, in the dynamics' step loop
+            self.feed = FeedReader(feed) if feed else None
+            self._feed_refused = False
             self.scenario = self.model = self.times = None
             # DDS entities first: discovery runs while the scenario and the model load
             self.pub = self.create_publisher(message_class("diagnostic_msgs/msg/DiagnosticArray"),
@@ -131,12 +145,13 @@ def main(args=None) -> int:
             self.events, self._models = [], None
             self.subs = [(self.input.create_subscription(
                 message_class("std_msgs/msg/String"), "/chute/events", self._on_event,
-                qos_profile("transient_local", 100)), self._on_event),
+                qos_profile("transient_local", 100)), self._on_event)]
+            if self.feed is None:
                 # raw: read straight from its bytes (joint_state_from_cdr, ~5 us against
                 # ~0.2 ms for rclpy's message of 38 names)
-                (self.input.create_subscription(
+                self.subs.append((self.input.create_subscription(
                     js, "/chute/state", self._on_state,
-                    qos_profile("reliable", 1000, keep_all=True), raw=True), self._on_state)]
+                    qos_profile("reliable", 1000, keep_all=True), raw=True), self._on_state))
             self.input.create_subscription(message_class("std_msgs/msg/String"), "/chute/scenario",
                                            self._on_scenario, qos_profile("transient_local", 1))
             self.waiter = Waiter(self.input, [s for s, _ in self.subs])
@@ -193,6 +208,22 @@ def main(args=None) -> int:
             if self._models is None:
                 self._models = self.model_in_force(self.scenario, self.events)
             return self.frozen_point(self._models(t), t)
+
+        def read_feed(self) -> int:
+            """Take the feed's new states (after the events drained before them: the
+            dynamics has every event acknowledged before it writes a later state);
+            returns how many. Nothing is taken before a scenario is known."""
+            if self.feed is None or self.model is None:
+                return 0
+            n = 0
+            for topic, data in self.feed.read():
+                if topic == "/chute/state":
+                    self._on_state(data)
+                    n += 1
+            if self.feed.problem is not None and not self._feed_refused:
+                self._feed_refused = True           # said once
+                self._refuse(f"states not read: {self.feed.problem}")
+            return n
 
         def _refuse(self, problem):
             self.refused += 1
@@ -302,16 +333,17 @@ def main(args=None) -> int:
             if node.scenario is None:      # /chute/scenario (transient local) first
                 ex.spin_once(timeout_sec=0.05)
             else:
-                node.waiter.wait(0.05)
+                node.waiter.wait(0.05 if node.feed is None else 0.02)
                 time.sleep(0.02)           # bursts, not single states (see the recorder)
             drain(node.subs)
+            node.read_feed()
         # what is still queued or in flight: the launcher stops the analysis once the
         # dynamics has every state acknowledged, so the queue holds them all; stop after
         # 0.1 s without a state (at most 1 s)
         end, quiet = time.monotonic() + 1.0, time.monotonic() + 0.1
         while time.monotonic() < min(end, quiet):
             node.waiter.wait(0.01)
-            if drain(node.subs):
+            if drain(node.subs) + node.read_feed():
                 quiet = time.monotonic() + 0.1
         end = time.monotonic() + 1.0
         for pub in (node.pub, node.diag):

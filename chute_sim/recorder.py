@@ -17,6 +17,8 @@ them to, not over DDS, where their delivery to this one reader was most of the l
 graph's CPU (:mod:`chute_common.feed`); with ``environment_feed_path`` the environment's
 answers (:data:`~chute_common.feed.ENVIRONMENT_TOPICS`) come from its feed the same way.
 The same bytes, logged the same way, each feed read to its end when the recorder closes.
+Another publisher on a fed topic is recorded over DDS as well, the copies of the feed's
+messages dropped (``RecorderNode._on_fed``).
 
 ``/tf`` and ``/tf_static`` are not on the wire (no tf2 message package exists for rclpy on
 PyPI): the recorder writes them itself, ``/tf`` from each ``/chute/state`` it records
@@ -26,6 +28,7 @@ logged when it was published, its stamp plus the scenario's ``sensors.gnss.laten
 """
 from __future__ import annotations
 
+import collections
 import json
 import re
 import sys
@@ -58,9 +61,13 @@ PARAMETERS = {
                     "subscribing to them; empty: subscribe."),
 }
 """Every parameter of the node (docs/interfaces.md): default, range, description."""
-FEEDS = {"feed_path": ("feed", DYNAMICS_TOPICS, "dynamics"),
-         "environment_feed_path": ("environment_feed", ENVIRONMENT_TOPICS, "environment")}
-"""Each feed parameter: its key in the stats file, its topics, the node that writes it."""
+FEEDS = {"feed_path": ("feed", DYNAMICS_TOPICS, "dynamics", "chute_dynamics"),
+         "environment_feed_path": ("environment_feed", ENVIRONMENT_TOPICS, "environment",
+                                   "chute_environment")}
+"""Each feed parameter: its key in the stats file, its topics, the node that writes it
+(and that node's ROS name)."""
+FEED_MEMORY = 100_000
+"""Feed records of a topic kept to recognise their DDS copies (see RecorderNode._on_fed)."""
 
 BATCH_S = 0.02          # the recorder wakes at most ~50 times a second
 RECORD_PATTERN = re.compile(r"^(/chute/.*|/diagnostics|/clock)$")
@@ -150,8 +157,14 @@ def main(args=None) -> int:
             # the dynamics' and the environment's high-rate topics from their feed files,
             # not over DDS: (stats key, reader, writing node)
             self.feeds = [(key, FeedReader(params[name]), who)
-                          for name, (key, _, who) in FEEDS.items() if params[name]]
-            fed = {t for name, (_, topics, _) in FEEDS.items() if params[name] for t in topics}
+                          for name, (key, _, who, _) in FEEDS.items() if params[name]]
+            # fed topic -> the node whose messages the feed carries; another publisher on
+            # one of them is subscribed to over DDS as well (_tick), its feed's copies
+            # recognised there and dropped (_on_fed)
+            self.fed = {t: node for name, (_, topics, _, node) in FEEDS.items()
+                        if params[name] for t in topics}
+            self.copies = {}                # fed topic heard over DDS -> Counter of feed bytes
+            fed = self.fed
             # the scenario first, so a burst taken at once (drain) starts with it
             for t in sorted(TOPICS.values(), key=lambda t: t.name != "/chute/scenario"):
                 if t.publisher == "recorder":
@@ -166,7 +179,7 @@ def main(args=None) -> int:
             if ready:
                 Path(ready).write_text("ready\n")
 
-        def _subscribe(self, name, msgtype, qos):
+        def _subscribe(self, name, msgtype, qos, callback=None):
             from chute_common.messages import TYPESTORE
             try:
                 cls = message_class(msgtype)
@@ -179,17 +192,18 @@ def main(args=None) -> int:
                 return
             self.types[name] = msgtype
             self.qos[name] = qos
-            self.counts[name] = 0
+            self.counts.setdefault(name, 0)     # a fed topic has counted its feed's
+            callback = callback or self._on
             self.subs.append((name, self.create_subscription(
-                cls, name, lambda data, n=name: self._on(n, data),
-                qos_profile(qos, depth=1000, keep_all=True), raw=True)))
+                cls, name, lambda data, n=name: callback(n, data),
+                qos_profile(qos, depth=1000, keep_all=True), raw=True), callback))
             self.waiter = None              # rebuilt with the new subscription
 
         def _listen(self) -> None:
             """The lean wait on every subscription and the drain's callbacks."""
-            self.waiter = Waiter(self, [sub for _, sub in self.subs])
-            self._drained = [(sub, lambda data, n=name: self._on(n, data))
-                             for name, sub in self.subs]
+            self.waiter = Waiter(self, [sub for _, sub, _ in self.subs])
+            self._drained = [(sub, lambda data, n=name, cb=cb: cb(n, data))
+                             for name, sub, cb in self.subs]
 
         def wait(self, timeout_s: float) -> None:
             if self.waiter is None:
@@ -202,10 +216,33 @@ def main(args=None) -> int:
             if self.waiter is None:
                 self._listen()
             drain(self._drained)
+            self._read_feeds()
+            self.write_pending()
+
+        def _read_feeds(self) -> None:
             for _, reader, _ in self.feeds:
                 for name, data in reader.read():
                     self._on(name, data)
-            self.write_pending()
+                    copies = self.copies.get(name)
+                    if copies is not None:
+                        copies[data] += 1
+
+        def _on_fed(self, name, data) -> None:
+            """A fed topic's message over DDS (subscribed once another publisher appeared):
+            a copy of one the feed holds is dropped, anything else recorded. The node
+            writes its feed before it publishes, so the feed is read first and holds the
+            copy's original by now."""
+            self._read_feeds()
+            copies = self.copies[name]
+            data = bytes(data)
+            if copies[data] > 0:
+                copies[data] -= 1
+                if copies[data] == 0:
+                    del copies[data]
+                return
+            self._on(name, data)
+            if len(copies) > FEED_MEMORY:   # originals whose copies never came (matched late)
+                copies.clear()
 
         def write_pending(self) -> None:
             """Write the messages taken so far, and /tf of the states among them."""
@@ -309,6 +346,14 @@ def main(args=None) -> int:
             for name in self.types:          # a topic enters the bag with its publishers
                 if not self.writer.has_topic(name) and self.count_publishers(name):
                     self._register(name)
+            for name, node in self.fed.items():
+                # another publisher than the feed's node on a fed topic: its messages come
+                # over DDS (with the feed node's copies, dropped in _on_fed)
+                if name not in self.copies and name not in self.skipped and any(
+                        i.node_name != node for i in self.get_publishers_info_by_topic(name)):
+                    self._read_feeds()
+                    self.copies[name] = collections.Counter()
+                    self._subscribe(name, self.types[name], self.qos[name], self._on_fed)
             for name, types in self.get_topic_names_and_types():
                 if name in self.types or name in self.skipped or not RECORD_PATTERN.match(name):
                     continue

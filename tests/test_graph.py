@@ -186,6 +186,43 @@ def test_launched_graph_publishes_every_topic_with_its_type(tmp_path):
     assert not (tmp_path / "run" / "logs" / "environment.feed").exists()
 
 
+def test_the_launched_analysis_takes_every_state_from_the_dynamics_feed(tmp_path):
+    """chute launch hands the analysis node /chute/state through the dynamics' feed
+    (chute_common.feed), not DDS: its tables are, to the last bit, those of the bag's
+    states pushed one by one through the node's own path (OnlineLinearizer), at every
+    analysis time of the scenario; a state missed or out of order changes the
+    ripple-filtered reference."""
+    from chute_analysis.node import AnalysisTimes
+    from chute_analysis.stability.ripple import RIPPLE_FILTERED, OnlineLinearizer
+    from chute_common.ros import joint_state_from_cdr
+    from chute_sim.dynamics import STATE_NAMES, Model
+    from chute_sim.frames import e_to_map
+    from chute_sim.scenario import load_scenario
+    from chute_sim.topics import AIR_NAMES
+    from rosbags.rosbag2 import Reader
+    case = short_case(tmp_path, "main_pendulum", 6.0)
+    chute("launch", case, "--out", tmp_path / "run", "--quiet")
+    got = json.loads((tmp_path / "run" / "linearization.json").read_text())["linearization"]
+    sc = load_scenario(case)
+    lin = OnlineLinearizer(Model(sc.model), sc.analysis.perturbation, RIPPLE_FILTERED)
+    times = AnalysisTimes(sc.analysis.every_s, sc.analysis.times_s)
+    with Reader(tmp_path / "run" / "bag") as r:
+        conns = [c for c in r.connections if c.topic == "/chute/state"]
+        raw = [bytes(d) for _, _, d in r.messages(connections=conns)]
+    want = []
+    for data in raw:
+        stamp, names, v = joint_state_from_cdr(data)
+        a = v[[names.index(n) for n in AIR_NAMES]].tolist()
+        lin.push(stamp / 1e9, v[[names.index(n) for n in STATE_NAMES]],
+                 (e_to_map(a[0:3]), e_to_map(a[3:6])))
+        if times.wanted(stamp):
+            lin.request()
+        want += [t.to_dict() for t in lin.ready()]
+    want += [t.to_dict() for t in lin.flush()]
+    assert len(raw) == 6 * 16 + 1 and len(got) == 7          # t = 0, 1, ..., 6 s
+    assert json.loads(json.dumps(want)) == got
+
+
 def _launch_in_background(case, out, *extra):
     return subprocess.Popen([sys.executable, "-m", "chute_analysis.app.cli", "launch", str(case),
                              "--out", str(out), "--quiet", "--no-analysis", *extra],

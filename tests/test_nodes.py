@@ -196,6 +196,8 @@ def run_node_process(module: str, params: list, env: dict, timeout=90):
     ("chute_sim.recorder", ["feed_path:=/no_such_folder/dynamics.feed",
                             "bag_path:=/tmp/never_made_bag"],
      "feed_path = '/no_such_folder/dynamics.feed' (a file in an existing folder)"),
+    ("chute_analysis.node", ["feed_path:=/no_such_folder/dynamics.feed"],
+     "feed_path = '/no_such_folder/dynamics.feed' (a file in an existing folder)"),
     ("chute_env.node", ["feed_path:=/no_such_folder/environment.feed"],
      "feed_path = '/no_such_folder/environment.feed' (a new file in an existing folder: "
      "No such file or directory)"),

@@ -530,7 +530,8 @@ def launch(case, out, *, mode="lockstep", rtf=None, domain_id=None, env=True,
             wait_nodes.append("chute_environment")
         if analysis:
             fork("analysis", {"scenario": str(case),
-                              "output_path": str(work / "linearization.json"), "mode": mode})
+                              "output_path": str(work / "linearization.json"), "mode": mode,
+                              "feed_path": str(feed)})
             wait_nodes.append("chute_analysis")
         wait_nodes += [n for n in wait_for if n]
         dyn_params = {"scenario": str(case), "mode": mode,
