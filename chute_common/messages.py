@@ -571,11 +571,26 @@ def wrench_stamped_bytes(t_s, frame_id: str, force, torque) -> bytes:
 
 
 def twist_with_covariance_stamped_bytes(t_s, frame_id: str, linear, angular, covariance) -> bytes:
-    """Same bytes as ``serialize(twist_with_covariance_stamped(...))``."""
+    """Same bytes as ``serialize(twist_with_covariance_stamped(...))``: the layout with its
+    covariance built once per frame and covariance (the environment's answers, one per
+    pose), the stamp and the six doubles written in."""
+    template, at = _twist_layout(frame_id, _key(covariance))
+    sec, nsec = divmod(to_ns(t_s), _NS_PER_S)
+    b = bytearray(template)
+    _STAMP.pack_into(b, 4, sec, nsec)
+    _doubles(6).pack_into(b, at, *linear, *angular)
+    return bytes(b)
+
+
+@functools.lru_cache(maxsize=16)
+def _twist_layout(frame_id: str, covariance: tuple) -> tuple:
+    """(bytes of a TwistWithCovarianceStamped in ``frame_id`` with this covariance and zero
+    twist at t = 0, byte offset of its first double)."""
     c = _Cdr()
-    c.header(t_s, frame_id.encode())
-    c.doubles((*linear, *angular, *covariance))
-    return c.done()
+    c.header(0, frame_id.encode())
+    at = _doubles_at(c)
+    c.doubles((0.0,) * 6 + tuple(covariance))
+    return c.done(), at
 
 
 def vector3_stamped_bytes(t_s, frame_id: str, v) -> bytes:

@@ -145,6 +145,9 @@ class AirMass:
         """(rho kg/m^3, p Pa, T K) at altitude(s) ``alt_m`` (m), US Standard Atmosphere 1976."""
         return _atm.properties(alt_m)
 
+    atmosphere_at = staticmethod(_atm.properties_at)
+    """(rho, p, T) floats at one altitude (m): :meth:`atmosphere` in one compiled call."""
+
     density = staticmethod(_atm.density)
 
     # -- construction ------------------------------------------------------------------

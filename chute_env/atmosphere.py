@@ -29,7 +29,7 @@ import numpy as np
 from chute_common.jit import jit
 
 __all__ = ["Z_MIN_M", "Z_MAX_M", "R0_M", "density", "density_kernel", "properties",
-           "speed_of_sound", "geopotential_altitude"]
+           "speed_of_sound", "geopotential_altitude", "properties_at", "properties_one"]
 
 # Defining constants, USSA 1976 Table 2.
 G0 = 9.80665             # m/s^2, standard sea-level gravity
@@ -173,27 +173,42 @@ def properties(h_m):
 
 
 @jit
+def properties_one(h):
+    """(density kg/m^3, pressure Pa, temperature K) at one geometric altitude h, m, within
+    the standard's range: its layer's base plus its lapse (or the isothermal exponential),
+    the operations and their order of the table's numpy form."""
+    big_h = R0_M * h / (R0_M + h)
+    i = 0
+    for j in range(1, _H_BASE_ARR.shape[0]):
+        if _H_BASE_ARR[j] <= big_h:
+            i = j
+    h_b, t_b, p_b, lapse = _H_BASE_ARR[i], _T_BASE_ARR[i], _P_BASE_ARR[i], _LAPSE_ARR[i]
+    t = t_b + lapse * (big_h - h_b)
+    if lapse == 0.0:
+        pk = p_b * math.exp(-_GMR * (big_h - h_b) / t_b)
+    else:
+        pk = p_b * (t_b / t) ** (_GMR / lapse)
+    return pk * M0 / (R_STAR * t), pk, t
+
+
+@jit
 def properties_rows(h):
-    """(density kg/m^3, pressure Pa, temperature K) arrays at geometric altitudes h (n,), m,
-    within the standard's range: each layer's base plus its lapse (or the isothermal
-    exponential), the operations and their order of the table's numpy form."""
+    """:func:`properties_one` of each altitude h (n,), m: (density, pressure, temperature)
+    arrays."""
     n = h.shape[0]
     rho, p, temp = np.empty(n), np.empty(n), np.empty(n)
     for k in range(n):
-        big_h = R0_M * h[k] / (R0_M + h[k])
-        i = 0
-        for j in range(1, _H_BASE_ARR.shape[0]):
-            if _H_BASE_ARR[j] <= big_h:
-                i = j
-        h_b, t_b, p_b, lapse = _H_BASE_ARR[i], _T_BASE_ARR[i], _P_BASE_ARR[i], _LAPSE_ARR[i]
-        t = t_b + lapse * (big_h - h_b)
-        if lapse == 0.0:
-            pk = p_b * math.exp(-_GMR * (big_h - h_b) / t_b)
-        else:
-            pk = p_b * (t_b / t) ** (_GMR / lapse)
-        temp[k], p[k] = t, pk
-        rho[k] = pk * M0 / (R_STAR * t)
+        rho[k], p[k], temp[k] = properties_one(h[k])
     return rho, p, temp
+
+
+def properties_at(h_m: float) -> tuple:
+    """:func:`properties` of one altitude (m) as floats (rho, p, T): one compiled call, for
+    the environment node's answer to each pose. ValueError outside the range (or NaN)."""
+    h = float(h_m)
+    if not Z_MIN_M <= h <= Z_MAX_M:
+        raise _out_of_range(h)
+    return properties_one(h)
 
 
 def speed_of_sound(temperature_k):

@@ -24,7 +24,7 @@ ATMOSPHERE_NAMES = ("density", "pressure", "temperature")
 # Twist covariance: the linear block is not estimated by the model (a modelled wind has
 # no uncertainty to report), the angular part is unused: -1 marks "unknown", as in the
 # mavros wind estimate, so a live estimator can replace this source.
-UNKNOWN_COV = [-1.0 if i in (0, 7, 14, 21, 28, 35) else 0.0 for i in range(36)]
+UNKNOWN_COV = tuple(-1.0 if i in (0, 7, 14, 21, 28, 35) else 0.0 for i in range(36))
 
 
 def _z_axis(q_xyzw):
@@ -75,8 +75,7 @@ class EnvironmentResponder:
         payload CP for a payload pose, map ENU."""
         p = self.payload_point(position, q_xyzw)
         w, g = self.payload_wind(t, p)
-        rho, pres, temp = self.air_mass.atmosphere(p[2])
-        return w, g, (float(rho), float(pres), float(temp))
+        return w, g, self.air_mass.atmosphere_at(p[2])
 
     def canopy(self, t: float, position, q_xyzw) -> list:
         """(topic, bytes) answering a canopy pose: the wind at the canopy CP."""

@@ -266,14 +266,15 @@ class DynamicsMessages:
                                                                   ps.payload_xyzw)}
 
     def pose_messages(self, t: float, x) -> list:
-        """(topic, bytes) that open a step: /clock and the two poses (the bytes of
-        :meth:`pose_items` for one state, by the scalar packers)."""
+        """(topic, bytes) that open a step: the two poses and /clock (the bytes of
+        :meth:`pose_items` for one state, by the scalar packers). The poses first: a
+        lockstep environment answers them while the rest is published."""
         ps = poses_of(x, self.lengths(t)[0])
-        return [("/clock", M.clock_bytes(t)),
-                ("/chute/canopy/pose", M.pose_stamped_bytes(
+        return [("/chute/canopy/pose", M.pose_stamped_bytes(
                     t, WORLD_FRAME, ps.canopy[0].tolist(), ps.canopy_xyzw[0].tolist())),
                 ("/chute/payload/pose", M.pose_stamped_bytes(
-                    t, WORLD_FRAME, ps.payload[0].tolist(), ps.payload_xyzw[0].tolist()))]
+                    t, WORLD_FRAME, ps.payload[0].tolist(), ps.payload_xyzw[0].tolist())),
+                ("/clock", M.clock_bytes(t))]
 
     def output_due(self, sim) -> bool:
         """Is this step an output time (the interval of :func:`chute_sim.simulate.run`)?"""
