@@ -339,8 +339,12 @@ def main(args=None) -> int:
             node.read_feed()
         # what is still queued or in flight: the launcher stops the analysis once the
         # dynamics has every state acknowledged, so the queue holds them all; stop after
-        # 0.1 s without a state (at most 1 s)
-        end, quiet = time.monotonic() + 1.0, time.monotonic() + 0.1
+        # 0.1 s without a state (at most 1 s). From a feed: the dynamics wrote it whole
+        # (and had every event acknowledged) before it ended, so one pass reads the rest.
+        end = time.monotonic() + 1.0
+        quiet = time.monotonic() + (0.1 if node.feed is None else 0.0)
+        drain(node.subs)
+        node.read_feed()
         while time.monotonic() < min(end, quiet):
             node.waiter.wait(0.01)
             if drain(node.subs) + node.read_feed():
