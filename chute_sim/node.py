@@ -52,6 +52,10 @@ def _transient_depth(topic: str) -> int:
     recovery sequence (the analysis node rebuilds the stages from them), 10 otherwise."""
     return 100 if topic == "/chute/events" else 10
 _OWN = [t for t in TOPICS.values() if t.publisher.startswith("dynamics")]
+_VOLATILE = frozenset(t.name for t in _OWN if t.qos != "transient_local")
+"""Topics whose messages reach only the readers matched when they are written: with no
+reader matched, the write is skipped (the same for every reader, and ~5-7 us of the step
+loop each in a lockstep graph, where the recorder and the analysis read the feed)."""
 
 PARAMETERS = {
     "scenario": dict(default="", read_only=True,
@@ -179,7 +183,7 @@ class DynamicsNode(Node):
             if name not in sensing and name in self.pubs:
                 self.destroy_publisher(self.pubs.pop(name))
         self._sensor_queue = []         # (topic, publication time ns, bytes), in time order
-        self.published = {name: 0 for name in self.pubs}  # messages handed to DDS, per topic
+        self.published = {name: 0 for name in self.pubs}  # messages published, per topic
         self.started = False                            # the run left its start-up wait
         self.fault = None                               # what stopped a failed run
         self.monotonic = {"built": time.monotonic()}    # stage -> CLOCK_MONOTONIC, s
@@ -267,8 +271,14 @@ class DynamicsNode(Node):
                 feed.add(topic, data)
             feed.flush()
         for topic, data in items:
-            self.pubs[topic].publish(data)
+            self._write(topic, data)
             self.published[topic] += 1
+
+    def _write(self, topic: str, data: bytes) -> None:
+        """Hand ``data`` to DDS, unless ``topic`` is volatile and no reader is matched."""
+        pub = self.pubs[topic]
+        if topic not in _VOLATILE or pub.get_subscription_count():
+            pub.publish(data)
 
     def _publish_sensors(self, until_ns, rtf=None, stop=None) -> None:
         """Publish the sensors' messages due by ``until_ns`` (all with None); in realtime
@@ -292,7 +302,7 @@ class DynamicsNode(Node):
                 if feed is not None:
                     feed.add(topic, data)
                     feed.flush()
-            self.pubs[topic].publish(data)
+            self._write(topic, data)
             self.published[topic] += 1
             k += 1
         del queue[:k]
