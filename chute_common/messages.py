@@ -535,23 +535,43 @@ def clock_bytes(t_s: float) -> bytes:
     return _ENCAPSULATION + struct.pack("<iI", sec, nsec)
 
 
+def _stamped(template_and_at, t_s, *blocks) -> bytes:
+    """A fixed-layout message from its (template, offset of the first double): the stamp
+    of t_s and each (offset from the first double, values) block of doubles written in."""
+    template, at = template_and_at
+    sec, nsec = divmod(to_ns(t_s), _NS_PER_S)
+    b = bytearray(template)
+    _STAMP.pack_into(b, 4, sec, nsec)
+    for offset, values in blocks:
+        _doubles(len(values)).pack_into(b, at + offset, *values)
+    return bytes(b)
+
+
+@functools.lru_cache(maxsize=64)
+def _frame_layout(kind: str, frame_id: str, child_frame_id: str = "") -> tuple:
+    """(template at t = 0 with zero numbers, offset of its first double) of a pose,
+    odometry or wrench message in these frames, built once by the CDR writer."""
+    c = _Cdr()
+    c.header(0, frame_id.encode())
+    if kind == "odometry":
+        c.string(child_frame_id.encode())
+    at = _doubles_at(c)
+    count = {"pose": 7, "odometry": 7 + 36 + 6 + 36, "wrench": 6}[kind]
+    c.doubles((0.0,) * count)
+    return c.done(), at
+
+
 def pose_stamped_bytes(t_s, frame_id: str, position, quat_xyzw) -> bytes:
     """Same bytes as ``serialize(pose_stamped(...))``."""
-    c = _Cdr()
-    c.header(t_s, frame_id.encode())
-    c.doubles((*position, *quat_xyzw))
-    return c.done()
+    return _stamped(_frame_layout("pose", frame_id), t_s, (0, (*position, *quat_xyzw)))
 
 
 def odometry_bytes(t_s, frame_id: str, child_frame_id: str, position, quat_xyzw,
                    linear_velocity_child, angular_velocity_child) -> bytes:
     """Same bytes as ``serialize(odometry(...))`` with zero (unknown) covariances."""
-    c = _Cdr()
-    c.header(t_s, frame_id.encode())
-    c.string(child_frame_id.encode())
-    c.doubles((*position, *quat_xyzw, *_ZERO36, *linear_velocity_child,
-               *angular_velocity_child, *_ZERO36))
-    return c.done()
+    return _stamped(_frame_layout("odometry", frame_id, child_frame_id), t_s,
+                    (0, (*position, *quat_xyzw)),
+                    (8 * 43, (*linear_velocity_child, *angular_velocity_child)))
 
 
 def imu_bytes(t_s, frame_id: str, quat_xyzw, angular_velocity, linear_acceleration) -> bytes:
@@ -564,10 +584,7 @@ def imu_bytes(t_s, frame_id: str, quat_xyzw, angular_velocity, linear_accelerati
 
 def wrench_stamped_bytes(t_s, frame_id: str, force, torque) -> bytes:
     """Same bytes as ``serialize(wrench_stamped(...))``."""
-    c = _Cdr()
-    c.header(t_s, frame_id.encode())
-    c.doubles((*force, *torque))
-    return c.done()
+    return _stamped(_frame_layout("wrench", frame_id), t_s, (0, (*force, *torque)))
 
 
 def twist_with_covariance_stamped_bytes(t_s, frame_id: str, linear, angular, covariance) -> bytes:

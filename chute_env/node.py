@@ -188,7 +188,11 @@ def main(args=None) -> int:
                     feed.add(topic, data)
                 feed.flush()
             for topic, data in out:
-                self.pubs[topic].publish(data)
+                pub = self.pubs[topic]
+                # volatile: with no reader matched the write reaches nobody (in chute
+                # launch the recorder reads the gust and the atmosphere from the feed)
+                if pub.get_subscription_count():
+                    pub.publish(data)
 
         def close(self):
             """The feed goes with the node (chute_common.ros.run_node)."""
