@@ -81,10 +81,10 @@ def _node(role: str, steps: int, layout: str, feed: str) -> None:
         subs = [sub(t, lambda m: got.__setitem__(0, got[0] + 1)) for t in WAITED]
         waiter = Waiter(node, [s for s, _ in subs])
         writer = FeedWriter(feed) if layout != "dds" else None
-        needed = ["/chute/canopy/pose", "/chute/payload/pose", "/chute/state"]
-        if layout == "dds":
-            needed = list(pubs)
-        while (any(pubs[t].get_subscription_count() == 0 for t in needed)
+        needed = {"/chute/canopy/pose": 1, "/chute/payload/pose": 1, "/chute/state": 1}
+        if layout == "dds":             # the recorder too: /chute/state has two readers
+            needed = {t: 2 if t == "/chute/state" else 1 for t in pubs}
+        while (any(pubs[t].get_subscription_count() < k for t, k in needed.items())
                or any(s.get_publisher_count() == 0 for s, _ in subs)):
             rclpy.spin_once(node, timeout_sec=0.01)
         time.sleep(1.0)                     # every match settled
@@ -141,8 +141,10 @@ def _node(role: str, steps: int, layout: str, feed: str) -> None:
         pause = 0.02
     waiter = Waiter(node, [s for s, _ in subs]) if subs else None
     c0 = start = None
-    last = time.monotonic()
+    last = born = time.monotonic()
     while True:
+        if start is None and time.monotonic() - born > 120.0:
+            sys.exit(f"{role}: no message within 120 s")
         if waiter is not None:
             waiter.wait(0.05)
         else:                               # nothing on DDS: the feeds only
