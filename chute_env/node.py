@@ -73,8 +73,8 @@ PARAMETERS = {
                                   "ENVIRONMENT_TOPICS) to this file, for a recorder reading "
                                   "it (chute launch); if it exists (an environment restarted "
                                   "beside a run), to its next part, path.1, path.2, ...; "
-                                  "empty: do not. A subscriber on those topics is then not "
-                                  "waited for."),
+                                  "empty: do not. A subscriber on the gust and the "
+                                  "atmosphere is then not waited for (one on each wind is)."),
 }
 """Every parameter of the node (docs/interfaces.md): default, range, description."""
 
@@ -110,7 +110,9 @@ def main(args=None) -> int:
                 except OSError as exc:
                     raise ConfigError(PARAMETER, "feed_path", params["feed_path"],
                                       f"a new file in an existing folder: {exc.strerror}") from None
-            fed = ENVIRONMENT_TOPICS if self.feed is not None else ()
+            # with the feed, a recorder takes the gust and the atmosphere from the file:
+            # only the winds (the dynamics' air) need a reader before the poses are taken
+            fed = (set(ENVIRONMENT_TOPICS) - set(_WAITED)) if self.feed is not None else set()
             # publishers first: discovery runs while the air mass is built below
             self.pubs = {n: self.create_publisher(message_class(t), n,
                                                   qos_profile("reliable", 100, keep_all=True))

@@ -32,11 +32,11 @@ from rclpy.node import Node
 
 from chute_common import messages as M
 from chute_common.errors import EXIT_DEGRADED, EXIT_FAILED, EXIT_INTERRUPTED, ConfigError
+from chute_common.feed import DYNAMICS_TOPICS, FeedWriter
 from chute_common.ros import (PARAMETER, SetParametersResult, Waiter, declare, drain,
                               message_class, qos_profile, run_node, twist_from_cdr)
 
 from chute_sim.air_input import CANOPY, ENVIRONMENT_NODE, PAYLOAD, AirInput
-from chute_common.feed import DYNAMICS_TOPICS, FeedWriter
 from chute_sim.outputs import write_summary
 from chute_sim.scenario import load_scenario
 from chute_sim.sensors.suite import TOPICS as SENSOR_TOPICS
