@@ -4,13 +4,12 @@ Subscribes to ``/chute/state`` (the model's state and held air, by name; with
 ``feed_path``, as ``chute launch`` starts it, read from the dynamics' feed file instead,
 :mod:`chute_common.feed`) and ``/chute/scenario``; at the scenario's analysis times
 (``analysis.every_s`` of sim time and ``analysis.times_s``, which fall on output times)
-it linearizes the model about the
-ripple-filtered reference there (:mod:`chute_analysis.stability.ripple`: the fast riser
-pair's ripple removed over +-1 ripple period of received states, so each table is
-published about 0.65 s of sim time after its stamp) and publishes the modes on
-``/chute/analysis/modes`` and a ``/diagnostics`` verdict that names any unstable mode
-and any mode whose stability the error estimate leaves undetermined
-(:meth:`~chute_analysis.stability.modes.ModeTable.verdict`).
+it linearizes the model about the ripple-filtered reference there
+(:mod:`chute_analysis.stability.ripple`: the fast riser pair's ripple removed over +-1
+ripple period of received states, so each table is published about 0.65 s of sim time
+after its stamp) and publishes the modes on ``/chute/analysis/modes`` and a
+``/diagnostics`` verdict that names any unstable mode and any mode whose stability the
+error estimate leaves undetermined (:meth:`~chute_analysis.stability.modes.ModeTable.verdict`).
 States arrive reliably with keep-all history and are drained in bursts, so in a
 lockstep run no requested point is skipped; the results are also written to
 ``output_path`` (JSON, the ``linearization`` list of summary.json) when it stops.
