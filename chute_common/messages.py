@@ -591,12 +591,7 @@ def twist_with_covariance_stamped_bytes(t_s, frame_id: str, linear, angular, cov
     """Same bytes as ``serialize(twist_with_covariance_stamped(...))``: the layout with its
     covariance built once per frame and covariance (the environment's answers, one per
     pose), the stamp and the six doubles written in."""
-    template, at = _twist_layout(frame_id, _key(covariance))
-    sec, nsec = divmod(to_ns(t_s), _NS_PER_S)
-    b = bytearray(template)
-    _STAMP.pack_into(b, 4, sec, nsec)
-    _doubles(6).pack_into(b, at, *linear, *angular)
-    return bytes(b)
+    return _stamped(_twist_layout(frame_id, _key(covariance)), t_s, (0, (*linear, *angular)))
 
 
 @functools.lru_cache(maxsize=16)
@@ -623,13 +618,8 @@ def joint_state_bytes(t_s, names, positions) -> bytes:
     no efforts, empty frame id). The layout (names, lengths, padding) is built once per
     name list and count: a run's /chute/state has 38 names, every output time."""
     positions = tuple(positions)
-    template, at = _joint_state_layout(tuple(names), len(positions))
-    sec, nsec = divmod(to_ns(t_s), _NS_PER_S)
-    b = bytearray(template)
-    _STAMP.pack_into(b, 4, sec, nsec)
-    if positions:
-        struct.pack_into(f"<{len(positions)}d", b, at, *positions)
-    return bytes(b)
+    layout = _joint_state_layout(tuple(names), len(positions))
+    return _stamped(layout, t_s, *([(0, positions)] if positions else []))
 
 
 @functools.lru_cache(maxsize=32)

@@ -17,7 +17,6 @@ import numpy as np
 from chute_common import messages as M
 from chute_env import atmosphere
 
-from chute_sim.sensors.kinematics import point_rows
 from chute_sim.sensors.noise import ErrorModel, ErrorProcess, sensor_generator
 
 __all__ = ["BarometerSpec", "Barometer", "FRAME", "PRESSURE_TOPIC", "TEMPERATURE_TOPIC"]
@@ -84,8 +83,7 @@ class Barometer:
         """(topic, publication ns, stamp ns, bit, bytes) of the samples ``rows`` (times t
         s) of a :class:`~chute_sim.sensors.truth.PayloadTruth` stamped ns
         (SensorSuite.messages): the pressures, then the temperatures."""
-        t = truth.table[rows]
-        z = point_rows(t[:, 9:12], t[:, 12:16], self._r)[:, 2]
+        z = truth.point(self._r, rows)[:, 2]
         press, temps = self.pack(ns, *self.measure(z))
         stamps = ns.tolist()
         return ([(PRESSURE_TOPIC, k, k, bit, b) for k, b in zip(stamps, press)]

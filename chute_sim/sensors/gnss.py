@@ -19,7 +19,6 @@ import numpy as np
 
 from chute_common import messages as M
 
-from chute_sim.sensors.kinematics import point_rows
 from chute_sim.sensors.noise import ErrorModel, ErrorProcess, sensor_generator
 
 __all__ = ["GnssSpec", "Gnss", "FRAME", "TOPIC"]
@@ -81,9 +80,7 @@ class Gnss:
         """(topic, publication ns, stamp ns, bit, bytes) of the fixes at the samples
         ``rows`` (times t) of a :class:`~chute_sim.sensors.truth.PayloadTruth` stamped ns
         (SensorSuite.messages)."""
-        tab = truth.table[rows]
-        antenna = point_rows(tab[:, 9:12], tab[:, 12:16], self._r)
-        fixes = self.pack(ns, *self.measure(t, antenna))
+        fixes = self.pack(ns, *self.measure(t, truth.point(self._r, rows)))
         return [(TOPIC, log_ns, k, bit, b) for k, (log_ns, b) in zip(ns.tolist(), fixes)]
 
     def pack(self, ns, lat, lon, h, fix) -> list:
