@@ -116,7 +116,7 @@ def main(args=None) -> int:
 
     import numpy as np
 
-    from chute_common.feed import FeedReader
+    from chute_common.feed import reader_for
     from chute_common.ros import (PARAMETER, Waiter, declare, drain, joint_state_from_cdr,
                                   message_class, qos_profile, run_node)
     from chute_sim.frames import e_to_map
@@ -125,12 +125,9 @@ def main(args=None) -> int:
         def __init__(self):
             super().__init__("chute_analysis")
             self.params = {name: declare(self, name, **spec) for name, spec in PARAMETERS.items()}
-            feed = self.params["feed_path"]
-            if feed and not Path(feed).parent.is_dir():
-                raise ConfigError(PARAMETER, "feed_path", feed, "a file in an existing folder")
             # the states from the dynamics' feed file, not over DDS (chute launch): one
             # remote delivery less every output time, in the dynamics' step loop
-            self.feed = FeedReader(feed) if feed else None
+            self.feed = reader_for(PARAMETER, "feed_path", self.params["feed_path"])
             self._feed_refused = False
             self.scenario = self.model = self.times = None
             # DDS entities first: discovery runs while the scenario and the model load

@@ -27,8 +27,10 @@ from __future__ import annotations
 import os
 import struct
 
+from chute_common.errors import ConfigError
+
 __all__ = ["DYNAMICS_TOPICS", "ENVIRONMENT_TOPICS", "FEED_TOPICS", "MAGIC", "FeedWriter",
-           "FeedReader", "part_path"]
+           "FeedReader", "part_path", "writer_for", "reader_for"]
 
 MAGIC = b"chute feed 1\n"
 DYNAMICS_TOPICS = (
@@ -188,3 +190,26 @@ class FeedReader:
         if self._fh is not None:
             self._fh.close()
             self._fh = None
+
+
+def writer_for(source: str, key: str, path: str, next_part: bool = False) -> FeedWriter | None:
+    """The :class:`FeedWriter` a node's parameter ``key`` = ``path`` asks for (None for
+    ``""``); a path it cannot create is a ConfigError naming ``source`` and ``key``."""
+    if not path:
+        return None
+    try:
+        return FeedWriter(path, next_part=next_part)
+    except OSError as exc:
+        raise ConfigError(source, key, path,
+                          f"a new file in an existing folder: {exc.strerror}") from None
+
+
+def reader_for(source: str, key: str, path: str) -> FeedReader | None:
+    """The :class:`FeedReader` of a node's parameter ``key`` = ``path`` (None for ``""``);
+    a path in a folder that does not exist is a ConfigError naming ``source`` and ``key``
+    (the file itself may appear later)."""
+    if not path:
+        return None
+    if not os.path.isdir(os.path.dirname(os.path.abspath(path))):
+        raise ConfigError(source, key, path, "a file in an existing folder")
+    return FeedReader(path)

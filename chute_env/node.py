@@ -90,7 +90,7 @@ def main(args=None) -> int:
     import rclpy.duration
     from rclpy.node import Node
 
-    from chute_common.feed import ENVIRONMENT_TOPICS, FeedWriter
+    from chute_common.feed import ENVIRONMENT_TOPICS, writer_for
     from chute_common.ros import (PARAMETER, Waiter, declare, drain, message_class,
                                   pose_from_cdr, qos_profile, run_node)
 
@@ -102,14 +102,9 @@ def main(args=None) -> int:
             if not path:
                 raise ConfigError(PARAMETER, "scenario", path, "a scenario YAML path is required")
             self.frame_id = params["frame_id"]
-            self.feed = None            # the recorder's feed (chute_common.feed), if asked for
-            if params["feed_path"]:
-                try:
-                    # a restarted environment goes on in the feed's next part
-                    self.feed = FeedWriter(params["feed_path"], next_part=True)
-                except OSError as exc:
-                    raise ConfigError(PARAMETER, "feed_path", params["feed_path"],
-                                      f"a new file in an existing folder: {exc.strerror}") from None
+            # the recorder's feed (chute_common.feed), if asked for; a restarted
+            # environment goes on in the feed's next part
+            self.feed = writer_for(PARAMETER, "feed_path", params["feed_path"], next_part=True)
             # with the feed, a recorder takes the gust and the atmosphere from the file:
             # only the winds (the dynamics' air) need a reader before the poses are taken
             fed = (set(ENVIRONMENT_TOPICS) - set(_WAITED)) if self.feed is not None else set()

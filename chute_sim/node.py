@@ -32,7 +32,7 @@ from rclpy.node import Node
 
 from chute_common import messages as M
 from chute_common.errors import EXIT_DEGRADED, EXIT_FAILED, EXIT_INTERRUPTED, ConfigError
-from chute_common.feed import DYNAMICS_TOPICS, FeedWriter
+from chute_common.feed import DYNAMICS_TOPICS, writer_for
 from chute_common.ros import (PARAMETER, SetParametersResult, Waiter, declare, drain,
                               message_class, qos_profile, run_node, twist_from_cdr)
 
@@ -155,13 +155,8 @@ class DynamicsNode(Node):
         if self.sim.staging is not None:
             self._serve_command_services()
         self.air = AirInput(self.scenario.air_input, self.scenario.environment)
-        self.feed = None                # the recorder's feed (chute_common.feed), if asked for
-        if self.params["feed_path"]:
-            try:
-                self.feed = FeedWriter(self.params["feed_path"])
-            except OSError as exc:
-                raise ConfigError(PARAMETER, "feed_path", self.params["feed_path"],
-                                  f"a new file in an existing folder: {exc.strerror}") from None
+        # the recorder's feed (chute_common.feed), if asked for
+        self.feed = writer_for(PARAMETER, "feed_path", self.params["feed_path"])
         self._next_own_spin = 0.0
         self.wait_s = 0.0               # wall time spent waiting for air data
         self.records = Records()
@@ -285,14 +280,14 @@ class DynamicsNode(Node):
         (``rtf``) each when the wall clock reaches its time."""
         queue = self._sensor_queue
         feed = self.feed
-        k = 0
+        due = len(queue)                        # the queue is in publication order
+        if until_ns is not None:
+            due = next((k for k, item in enumerate(queue) if item[1] > until_ns), due)
         if rtf is None and feed is not None:    # the feed first, as in _publish
-            while k < len(queue) and (until_ns is None or queue[k][1] <= until_ns):
-                feed.add(queue[k][0], queue[k][2])
-                k += 1
+            for topic, _, data in queue[:due]:
+                feed.add(topic, data)
             feed.flush()
-        k = 0
-        while k < len(queue) and (until_ns is None or queue[k][1] <= until_ns):
+        for k in range(due):
             topic, ns, data = queue[k]
             if rtf is not None:
                 target = self._wall0 + ns / 1e9 / rtf
@@ -304,8 +299,7 @@ class DynamicsNode(Node):
                     feed.flush()
             self._write(topic, data)
             self.published[topic] += 1
-            k += 1
-        del queue[:k]
+        del queue[:due]
 
     def _take_sensors(self) -> None:
         """The sensors' messages of the steps just taken, queued in publication order."""

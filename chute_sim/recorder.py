@@ -35,7 +35,7 @@ import sys
 import time
 from pathlib import Path
 
-from chute_common.feed import DYNAMICS_TOPICS, ENVIRONMENT_TOPICS, FeedReader
+from chute_common.feed import DYNAMICS_TOPICS, ENVIRONMENT_TOPICS, reader_for
 from chute_sim.bag import BagWriter
 from chute_sim.topics import TOPICS
 
@@ -132,10 +132,8 @@ def main(args=None) -> int:
             path = params["bag_path"]
             if not path:
                 raise ConfigError(PARAMETER, "bag_path", path, "a new bag folder is required")
-            for name in FEEDS:
-                feed = params[name]
-                if feed and not Path(feed).parent.is_dir():      # before the bag is made
-                    raise ConfigError(PARAMETER, name, feed, "a file in an existing folder")
+            # the feeds first: a bad path is refused before the bag is made
+            readers = {name: reader_for(PARAMETER, name, params[name]) for name in FEEDS}
             self.writer = BagWriter(path, storage=params["storage"])
             self.types = {}
             self.subs = []
@@ -156,8 +154,8 @@ def main(args=None) -> int:
             self.held = []                  # (topic, bytes)
             # the dynamics' and the environment's high-rate topics from their feed files,
             # not over DDS: (stats key, reader, writing node)
-            self.feeds = [(key, FeedReader(params[name]), who)
-                          for name, (key, _, who, _) in FEEDS.items() if params[name]]
+            self.feeds = [(key, readers[name], who)
+                          for name, (key, _, who, _) in FEEDS.items() if readers[name]]
             # fed topic -> the node whose messages the feed carries; another publisher on
             # one of them is subscribed to over DDS as well (_tick), its feed's copies
             # recognised there and dropped (_on_fed)
