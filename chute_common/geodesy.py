@@ -19,13 +19,17 @@ import math
 
 import numpy as np
 
+from chute_common.jit import jit
+
 __all__ = ["A_M", "F", "B_M", "E2", "geodetic_to_ecef", "ecef_to_geodetic",
-           "enu_rotation", "ecef_to_enu", "enu_to_ecef", "radii_of_curvature"]
+           "ecef_to_geodetic_one", "enu_rotation", "ecef_to_enu", "enu_to_ecef",
+           "radii_of_curvature"]
 
 A_M = 6378137.0                      # m, semi-major axis (TR8350.2 Table 3.1)
 F = 1.0 / 298.257223563              # flattening
 B_M = A_M * (1.0 - F)                # m, semi-minor axis, 6 356 752.3142 m
 E2 = F * (2.0 - F)                   # first eccentricity squared, 6.694 379 990 14e-3
+_DEG_PER_RAD = 180.0 / math.pi       # np.degrees' factor
 
 
 def geodetic_to_ecef(lat_deg, lon_deg, h_m):
@@ -40,30 +44,52 @@ def geodetic_to_ecef(lat_deg, lon_deg, h_m):
     return ((n + h) * c * np.cos(lon), (n + h) * c * np.sin(lon), (n * (1.0 - E2) + h) * s)
 
 
-def ecef_to_geodetic(x_m, y_m, z_m):
-    """Latitude, longitude (deg) and ellipsoidal height (m) of ECEF points (m).
-
-    Vermeille's (2002) closed form; arrays broadcast.
-    """
-    x, y, z = (np.asarray(v, dtype=float) for v in (x_m, y_m, z_m))
+@jit
+def ecef_to_geodetic_one(x, y, z):
+    """(latitude deg, longitude deg, ellipsoidal height m) of one ECEF point (m):
+    Vermeille's (2002) closed form."""
     e4 = E2 * E2
     rho2 = x * x + y * y
-    rho = np.sqrt(rho2)
+    rho = math.sqrt(rho2)
     p = rho2 / (A_M * A_M)
     q = (1.0 - E2) * z * z / (A_M * A_M)
     r = (p + q - e4) / 6.0
     s = e4 * p * q / (4.0 * r ** 3)
-    t = np.cbrt(1.0 + s + np.sqrt(s * (2.0 + s)))
+    t = np.cbrt(1.0 + s + math.sqrt(s * (2.0 + s)))
     u = r * (1.0 + t + 1.0 / t)
-    v = np.sqrt(u * u + e4 * q)
+    v = math.sqrt(u * u + e4 * q)
     w = E2 * (u + v - q) / (2.0 * v)
-    k = np.sqrt(u + v + w * w) - w
+    k = math.sqrt(u + v + w * w) - w
     d = k * rho / (k + E2)
-    dz = np.sqrt(d * d + z * z)
-    lat = 2.0 * np.arctan2(z, d + dz)
+    dz = math.sqrt(d * d + z * z)
+    lat = 2.0 * math.atan2(z, d + dz)
     h = (k + E2 - 1.0) / k * dz
-    lon = np.arctan2(y, x)
-    return np.degrees(lat), np.degrees(lon), h
+    lon = math.atan2(y, x)
+    return lat * _DEG_PER_RAD, lon * _DEG_PER_RAD, h
+
+
+@jit
+def _ecef_to_geodetic_rows(x, y, z):
+    n = x.shape[0]
+    lat, lon, h = np.empty(n), np.empty(n), np.empty(n)
+    for k in range(n):
+        a, b, c = ecef_to_geodetic_one(x[k], y[k], z[k])
+        lat[k], lon[k], h[k] = a, b, c
+    return lat, lon, h
+
+
+def ecef_to_geodetic(x_m, y_m, z_m):
+    """Latitude, longitude (deg) and ellipsoidal height (m) of ECEF points (m).
+
+    Vermeille's (2002) closed form (:func:`ecef_to_geodetic_one`); arrays broadcast.
+    """
+    x, y, z = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (x_m, y_m, z_m)))
+    shape = x.shape
+    lat, lon, h = _ecef_to_geodetic_rows(*(np.ascontiguousarray(v).reshape(-1)
+                                           for v in (x, y, z)))
+    if not shape:
+        return lat[0], lon[0], h[0]
+    return lat.reshape(shape), lon.reshape(shape), h.reshape(shape)
 
 
 def enu_rotation(lat_deg: float, lon_deg: float) -> np.ndarray:

@@ -27,12 +27,15 @@ from typing import Any, Iterable, Sequence
 
 import numpy as np
 
+from chute_common.cdr_rows import stamps_rows
+
 __all__ = [
     "TYPESTORE", "typestore", "serialize", "deserialize", "to_ns", "stamp",
     "pose_stamped", "odometry", "imu", "wrench_stamped", "twist_with_covariance_stamped",
     "vector3_stamped", "joint_state", "string", "clock", "diagnostic_array",
     "marker", "marker_array", "canopy_dome_points", "MARKER_KINDS", "DIAGNOSTIC_LEVELS",
-    "string_bytes", "diagnostic_array_bytes", "definition",
+    "string_bytes", "diagnostic_array_bytes", "definition", "sensor_layout",
+    "frame_layout", "joint_state_layout",
 ]
 
 _TYPESTORE = None
@@ -548,7 +551,7 @@ def _stamped(template_and_at, t_s, *blocks) -> bytes:
 
 
 @functools.lru_cache(maxsize=64)
-def _frame_layout(kind: str, frame_id: str, child_frame_id: str = "") -> tuple:
+def frame_layout(kind: str, frame_id: str, child_frame_id: str = "") -> tuple:
     """(template at t = 0 with zero numbers, offset of its first double) of a pose,
     odometry or wrench message in these frames, built once by the CDR writer."""
     c = _Cdr()
@@ -563,13 +566,13 @@ def _frame_layout(kind: str, frame_id: str, child_frame_id: str = "") -> tuple:
 
 def pose_stamped_bytes(t_s, frame_id: str, position, quat_xyzw) -> bytes:
     """Same bytes as ``serialize(pose_stamped(...))``."""
-    return _stamped(_frame_layout("pose", frame_id), t_s, (0, (*position, *quat_xyzw)))
+    return _stamped(frame_layout("pose", frame_id), t_s, (0, (*position, *quat_xyzw)))
 
 
 def odometry_bytes(t_s, frame_id: str, child_frame_id: str, position, quat_xyzw,
                    linear_velocity_child, angular_velocity_child) -> bytes:
     """Same bytes as ``serialize(odometry(...))`` with zero (unknown) covariances."""
-    return _stamped(_frame_layout("odometry", frame_id, child_frame_id), t_s,
+    return _stamped(frame_layout("odometry", frame_id, child_frame_id), t_s,
                     (0, (*position, *quat_xyzw)),
                     (8 * 43, (*linear_velocity_child, *angular_velocity_child)))
 
@@ -584,7 +587,7 @@ def imu_bytes(t_s, frame_id: str, quat_xyzw, angular_velocity, linear_accelerati
 
 def wrench_stamped_bytes(t_s, frame_id: str, force, torque) -> bytes:
     """Same bytes as ``serialize(wrench_stamped(...))``."""
-    return _stamped(_frame_layout("wrench", frame_id), t_s, (0, (*force, *torque)))
+    return _stamped(frame_layout("wrench", frame_id), t_s, (0, (*force, *torque)))
 
 
 def twist_with_covariance_stamped_bytes(t_s, frame_id: str, linear, angular, covariance) -> bytes:
@@ -618,12 +621,12 @@ def joint_state_bytes(t_s, names, positions) -> bytes:
     no efforts, empty frame id). The layout (names, lengths, padding) is built once per
     name list and count: a run's /chute/state has 38 names, every output time."""
     positions = tuple(positions)
-    layout = _joint_state_layout(tuple(names), len(positions))
+    layout = joint_state_layout(tuple(names), len(positions))
     return _stamped(layout, t_s, *([(0, positions)] if positions else []))
 
 
 @functools.lru_cache(maxsize=32)
-def _joint_state_layout(names: tuple, count: int) -> tuple:
+def joint_state_layout(names: tuple, count: int) -> tuple:
     """(bytes of a JointState with these names and ``count`` zero positions at t = 0,
     byte offset of its first position)."""
     c = _Cdr()
@@ -648,34 +651,18 @@ def _joint_state_layout(names: tuple, count: int) -> tuple:
 # of every message are written into a copy of it per row of a uint8 array. The results
 # equal the scalar packers' bytes (tests/test_messages.py checks it on random values).
 
-_SPLIT = 134217729.0          # 2**27 + 1: Veltkamp's split of a double into two halves
 
 
 def stamps_ns(times_s) -> np.ndarray:
-    """:func:`to_ns` of every time (s), exact, as int64 nanoseconds, vectorised.
-
-    A time t >= 0 is s + f with s = floor(t) and f = t - s (both exact); f 1e9 is the
-    rounded product p plus its exact error e (Dekker's two-product on Veltkamp halves),
-    so round(f 1e9) half to even is rint(p), moved by one only where p is a tie that e
-    breaks. Negative or non-finite times go through :func:`to_ns` one by one.
-    """
-    t = np.asarray(times_s, dtype=np.float64).reshape(-1)
-    if len(t) <= 16:             # a step's few samples: one by one is quicker than numpy
-        return np.array([to_ns(v) for v in t.tolist()], dtype=np.int64)
-    if not (np.all(np.isfinite(t)) and t.min() >= 0.0 and t.max() < 2.0 ** 31):
-        return np.array([to_ns(v) for v in t.tolist()], dtype=np.int64)
-    sec = np.floor(t)
-    frac = t - sec
-    p = frac * 1e9
-    cf = _SPLIT * frac
-    a_hi = cf - (cf - frac)
-    a_lo = frac - a_hi
-    b_hi, b_lo = 1e9, 0.0                # 1e9 < 2**30 splits into itself
-    e = ((a_hi * b_hi - p) + a_hi * b_lo + a_lo * b_hi) + a_lo * b_lo
-    r = np.rint(p)                       # half to even on p; |p - r| <= 0.5 exactly
-    d = p - r
-    r = r + ((d == 0.5) & (e > 0.0)) - ((d == -0.5) & (e < 0.0))
-    return sec.astype(np.int64) * _NS_PER_S + r.astype(np.int64)
+    """:func:`to_ns` of every time (s), exact, as int64 nanoseconds: compiled
+    (:func:`chute_common.cdr_rows.ns_of`) for 0 <= t < 2**31 s, the others (negative,
+    later or not finite) through :func:`to_ns` one by one."""
+    t = np.ascontiguousarray(times_s, dtype=np.float64).reshape(-1)
+    ns = stamps_rows(t)
+    if len(ns) and ns.min() < 0:
+        for k in np.flatnonzero(ns < 0).tolist():
+            ns[k] = to_ns(float(t[k]))
+    return ns
 
 
 @functools.lru_cache(maxsize=None)
@@ -1012,7 +999,7 @@ def tf_message_bytes(t_s, frame_id: str, children, t_ns: int | None = None) -> b
 
 
 @functools.lru_cache(maxsize=64)
-def _layout(kind: str, frame_id: str, *fixed) -> tuple:
+def sensor_layout(kind: str, frame_id: str, *fixed) -> tuple:
     """(template, offset of the first double after the header) of a sensor message type
     with its fixed fields (covariances, status): built once per run's sensor."""
     c = _Cdr()
@@ -1044,7 +1031,7 @@ def imu_cov_bytes_many(ns, frame_id: str, angular_velocity, linear_acceleration,
                        angular_velocity_cov, linear_acceleration_cov) -> list[bytes]:
     """:func:`imu_cov_bytes` row by row: rates and accelerations (n, 3), one pair of
     covariances (9 each) for all."""
-    template, at = _layout("imu_cov", frame_id, _key(angular_velocity_cov),
+    template, at = sensor_layout("imu_cov", frame_id, _key(angular_velocity_cov),
                            _key(linear_acceleration_cov))
     return _rows(template, np.asarray(ns, dtype=np.int64),
                  [(at + 8 * 13, angular_velocity), (at + 8 * 25, linear_acceleration)])
@@ -1052,13 +1039,13 @@ def imu_cov_bytes_many(ns, frame_id: str, angular_velocity, linear_acceleration,
 
 def fluid_pressure_bytes_many(ns, frame_id: str, pressure_Pa, variance_Pa2) -> list[bytes]:
     """:func:`fluid_pressure_bytes` row by row (one variance for all)."""
-    template, at = _layout("fluid_pressure", frame_id, float(variance_Pa2))
+    template, at = sensor_layout("fluid_pressure", frame_id, float(variance_Pa2))
     return _rows(template, np.asarray(ns, dtype=np.int64), [(at, pressure_Pa)])
 
 
 def temperature_bytes_many(ns, frame_id: str, temperature_C, variance_C2) -> list[bytes]:
     """:func:`temperature_bytes` row by row (one variance for all)."""
-    template, at = _layout("temperature", frame_id, float(variance_C2))
+    template, at = sensor_layout("temperature", frame_id, float(variance_C2))
     return _rows(template, np.asarray(ns, dtype=np.int64), [(at, temperature_C)])
 
 
@@ -1066,7 +1053,7 @@ def nav_sat_fix_bytes_many(ns, frame_id: str, status: str, service: int, latitud
                            longitude_deg, altitude_m, position_cov,
                            covariance_type: str) -> list[bytes]:
     """:func:`nav_sat_fix_bytes` row by row: one status, service and covariance for all."""
-    template, at = _layout("nav_sat_fix", frame_id, status, int(service), _key(position_cov),
-                           covariance_type)
+    template, at = sensor_layout("nav_sat_fix", frame_id, status, int(service),
+                                 _key(position_cov), covariance_type)
     return _rows(template, np.asarray(ns, dtype=np.int64),
                  [(at, np.column_stack([latitude_deg, longitude_deg, altitude_m]))])

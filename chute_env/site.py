@@ -26,14 +26,46 @@ ends at 28.5825 N, 77.9537 W (Vincenty's direct formula), at sea level on water.
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
 from chute_common import geodesy as G
+from chute_common.jit import jit
 
-__all__ = ["Site", "DEFAULT_SITE", "SURFACES"]
+__all__ = ["Site", "DEFAULT_SITE", "SURFACES", "geodetic_of_map"]
+
+# Site.chart: the map's axes (east, north) of map +x, the origin on the ellipsoid in
+# ECEF (m), the rotation ECEF -> ENU there (rows east, north, up), the geoid height (m)
+CH_AXES, CH_ORIGIN, CH_ROTATION, CH_GEOID, N_CHART = 0, 2, 5, 14, 15
+
+
+@jit
+def geodetic_of_map(chart, x, y, z):
+    """(latitude deg, longitude deg, height above the ellipsoid m) of one map point (m),
+    from a site's :attr:`Site.chart`: its east and north on the tangent plane, that point
+    of the plane in ECEF, the ellipsoid normal through it."""
+    s, c = chart[CH_AXES], chart[CH_AXES + 1]
+    e = x * s - y * c
+    n = x * c + y * s
+    r = CH_ROTATION                     # ECEF = origin + rotation^T (east, north, up = 0)
+    px = chart[CH_ORIGIN] + (chart[r] * e + chart[r + 3] * n + chart[r + 6] * 0.0)
+    py = chart[CH_ORIGIN + 1] + (chart[r + 1] * e + chart[r + 4] * n + chart[r + 7] * 0.0)
+    pz = chart[CH_ORIGIN + 2] + (chart[r + 2] * e + chart[r + 5] * n + chart[r + 8] * 0.0)
+    lat, lon, _ = G.ecef_to_geodetic_one(px, py, pz)
+    return lat, lon, z + chart[CH_GEOID]
+
+
+@jit
+def _geodetic_rows(chart, x, y, z):
+    n = x.shape[0]
+    lat, lon, h = np.empty(n), np.empty(n), np.empty(n)
+    for k in range(n):
+        a, b, c = geodetic_of_map(chart, x[k], y[k], z[k])
+        lat[k], lon[k], h[k] = a, b, c
+    return lat, lon, h
 
 SURFACES = ("water", "ground")
 
@@ -96,13 +128,31 @@ class Site:
         return np.stack([e, n, v[..., 2]], axis=-1)
 
     # -- map <-> geodetic ------------------------------------------------------------
+    @functools.cached_property
+    def chart(self) -> np.ndarray:
+        """The map's chart for the compiled :func:`geodetic_of_map` (N_CHART,): map +x's
+        (east, north), the origin in ECEF (m), the rotation ECEF -> ENU there (row
+        major), the geoid height (m)."""
+        out = np.empty(N_CHART)
+        out[CH_AXES:CH_AXES + 2] = self._axes()
+        out[CH_ORIGIN:CH_ORIGIN + 3] = G.geodetic_to_ecef(self.latitude_deg,
+                                                          self.longitude_deg,
+                                                          self.geoid_height_m)
+        out[CH_ROTATION:CH_ROTATION + 9] = G.enu_rotation(self.latitude_deg,
+                                                          self.longitude_deg).reshape(-1)
+        out[CH_GEOID] = self.geoid_height_m
+        return out
+
     def geodetic(self, x_m, y_m, z_m):
-        """(latitude deg, longitude deg, height above the ellipsoid m) of map points."""
-        e, n = self.east_north(x_m, y_m)
-        px, py, pz = G.enu_to_ecef(e, n, np.zeros_like(e), self.latitude_deg,
-                                   self.longitude_deg, self.geoid_height_m)
-        lat, lon, _ = G.ecef_to_geodetic(px, py, pz)
-        return lat, lon, np.asarray(z_m, dtype=float) + self.geoid_height_m
+        """(latitude deg, longitude deg, height above the ellipsoid m) of map points
+        (:func:`geodetic_of_map`); arrays broadcast."""
+        x, y, z = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (x_m, y_m, z_m)))
+        shape = x.shape
+        lat, lon, h = _geodetic_rows(self.chart, *(np.ascontiguousarray(v).reshape(-1)
+                                                   for v in (x, y, z)))
+        if not shape:
+            return lat[0], lon[0], h[0]
+        return lat.reshape(shape), lon.reshape(shape), h.reshape(shape)
 
     def map_point(self, lat_deg, lon_deg, h_m):
         """Map (x, y, z), m, of geodetic points (the inverse of :meth:`geodetic`): the

@@ -404,3 +404,61 @@ def test_a_runs_sensor_messages_do_not_depend_on_how_its_stretches_are_grouped()
     # the GNSS fix of t = 0 (latency 0.12 s) comes before the IMU sample stamped 0.12 s
     stamped = [(topic, ns) for topic, ns, _ in by_stretch if ns == 120_000_000]
     assert stamped[0][0] == "/chute/payload/gnss" and len(stamped) > 1
+
+
+def test_a_runs_sensor_messages_are_the_readings_packed_by_the_numpy_packers():
+    """SensorSuite.messages (one compiled call per sensor, chute_sim/sensors/readings.py,
+    writing into templates: chute_common/cdr_rows.py) against an independent path: each
+    sensor's rows picked by numpy, measured by its :meth:`measure` and packed by the
+    numpy/struct packers of chute_common/messages.py (themselves checked against
+    ``serialize``), then sorted as the suite documents. The same seeds, so the same
+    errors; every byte of every message of 3 s of main_pendulum (its first GNSS fix at
+    1 s), node-sized and whole."""
+    from chute_sim.simulate import SensorSamples, run
+    from chute_sim.sensors.suite import SensorSuite
+    from chute_sim.sensors.truth import payload_truth
+    from conftest import scenario_from
+    sc = scenario_from("cases/main_pendulum", integration={"t_max_s": 3.0},
+                       sensors={"gnss": {"time_to_first_fix_s": 1.0}})
+    parts = []
+    run(sc, on_chunk=lambda sim, samples, records, sensed: parts.append(sensed))
+    parts = [p for p in parts if p is not None and len(p.t)]
+
+    def reference(suite, s):
+        truth = payload_truth(s.x, s.xdot, s.force)
+        items = []
+        for bit, sensor in enumerate(suite.sensors):
+            rows = np.flatnonzero(s.mask & (1 << bit))
+            t = s.t[rows]
+            ns = np.array([M.to_ns(v) for v in t.tolist()], dtype=np.int64)
+            if sensor.name == "imu":
+                w, f = sensor.measure(truth.omega[rows], truth.specific_force[rows],
+                                      truth.alpha[rows])
+                items += [(sensor.topic, k, k, bit, b)
+                          for k, b in zip(ns.tolist(), sensor.pack(ns, w, f))]
+            elif sensor.name == "barometer":
+                p, temp = sensor.measure(truth.point(sensor.spec.position_m, rows)[:, 2])
+                press, temps = sensor.pack(ns, p, temp)
+                items += [(sensor.topics[0], k, k, bit, b) for k, b in zip(ns.tolist(), press)]
+                items += [(sensor.topics[1], k, k, bit, b) for k, b in zip(ns.tolist(), temps)]
+            else:
+                fixes = sensor.pack(ns, *sensor.measure(t, truth.point(sensor.spec.position_m,
+                                                                       rows)))
+                items += [(sensor.topic, n, k, bit, b)
+                          for k, (n, b) in zip(ns.tolist(), fixes)]
+        items.sort(key=lambda it: it[1:4])
+        return [(topic, n, b) for topic, n, _, _, b in items]
+
+    for groups in ([[p] for p in parts], [parts]):
+        compiled, numpy_path = SensorSuite(sc.sensors, sc.site), SensorSuite(sc.sensors, sc.site)
+        a, b = [], []
+        for group in groups:
+            s = SensorSamples.joined(group)
+            a += compiled.messages(s.t, s.mask, s.x, s.xdot, s.force)
+            b += reference(numpy_path, s)
+        assert len(a) == len(b) > 300
+        assert {topic for topic, _, _ in a} == set(SensorSuite(sc.sensors, sc.site).topics)
+        assert a == b
+        fixes = [M.deserialize(data, "sensor_msgs/msg/NavSatFix") for topic, _, data in a
+                 if topic == "/chute/payload/gnss"]
+        assert {f.status.status for f in fixes} == {-1, 0}      # NO_FIX, then FIX

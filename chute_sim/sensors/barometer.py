@@ -15,16 +15,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from chute_common import messages as M
+from chute_common.cdr_rows import split_rows
 from chute_env import atmosphere
 
 from chute_sim.sensors.noise import ErrorModel, ErrorProcess, sensor_generator
+from chute_sim.sensors.readings import KELVIN_AT_0C, barometer_messages
 
 __all__ = ["BarometerSpec", "Barometer", "FRAME", "PRESSURE_TOPIC", "TEMPERATURE_TOPIC"]
 
 FRAME = "baro"
 PRESSURE_TOPIC = "/chute/payload/baro"
 TEMPERATURE_TOPIC = "/chute/payload/temperature"
-KELVIN_AT_0C = 273.15
 
 
 @dataclass(frozen=True)
@@ -59,6 +60,12 @@ class Barometer:
         self.pressure_variance = float(spec.pressure.variance(spec.period_s)[0])
         self.temperature_variance = float(spec.temperature.variance(spec.period_s)[0])
         self._r = np.array(spec.position_m, dtype=float)
+        p_template, self._at = M.sensor_layout("fluid_pressure", FRAME,
+                                               self.pressure_variance)
+        t_template, t_at = M.sensor_layout("temperature", FRAME, self.temperature_variance)
+        assert t_at == self._at                 # the same header, the value after it
+        self._templates = (np.frombuffer(p_template, dtype=np.uint8),
+                           np.frombuffer(t_template, dtype=np.uint8))
 
     def measure(self, altitude_m):
         """Readings (pressure Pa (n,), temperature K (n,)) at the sensor's altitudes (n,), m."""
@@ -79,12 +86,22 @@ class Barometer:
         return (M.fluid_pressure_bytes_many(ns, FRAME, pressure_Pa, self.pressure_variance),
                 M.temperature_bytes_many(ns, FRAME, celsius, self.temperature_variance))
 
-    def items(self, bit: int, truth, rows, t, ns) -> list:
-        """(topic, publication ns, stamp ns, bit, bytes) of the samples ``rows`` (times t
-        s) of a :class:`~chute_sim.sensors.truth.PayloadTruth` stamped ns
-        (SensorSuite.messages): the pressures, then the temperatures."""
-        z = truth.point(self._r, rows)[:, 2]
-        press, temps = self.pack(ns, *self.measure(z))
-        stamps = ns.tolist()
-        return ([(PRESSURE_TOPIC, k, k, bit, b) for k, b in zip(stamps, press)]
-                + [(TEMPERATURE_TOPIC, k, k, bit, b) for k, b in zip(stamps, temps)])
+    def items(self, bit: int, truth, mask, t, ns) -> list:
+        """(topic, publication ns, stamp ns, bit, bytes) of the samples whose ``mask``
+        (n,) has ``bit`` set, of a :class:`~chute_sim.sensors.truth.PayloadTruth` stamped
+        ns (n,) (SensorSuite.messages): the pressures, then the temperatures; one compiled
+        call, the bytes of :meth:`pack`. ValueError at an altitude out of the atmosphere's
+        range, as :meth:`measure`."""
+        n = len(ns)
+        rows, press, temps, bad = barometer_messages(
+            truth.table, mask, bit, ns, self._r, self.pressure.ahead(n),
+            self.temperature.ahead(n), self.pressure.limit, self.temperature.limit,
+            *self._templates, self._at)
+        if len(rows) == 0 and bad != 0.0:
+            atmosphere.properties(bad)          # raises, naming the altitude
+        self.pressure.served(len(rows))
+        self.temperature.served(len(rows))
+        stamps = ns[rows].tolist()
+        return ([(PRESSURE_TOPIC, k, k, bit, b) for k, b in zip(stamps, split_rows(press))]
+                + [(TEMPERATURE_TOPIC, k, k, bit, b)
+                   for k, b in zip(stamps, split_rows(temps))])

@@ -18,8 +18,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from chute_common import messages as M
+from chute_common.cdr_rows import split_rows
 
 from chute_sim.sensors.noise import ErrorModel, ErrorProcess, sensor_generator
+from chute_sim.sensors.readings import fix_rows, gnss_messages
 
 __all__ = ["GnssSpec", "Gnss", "FRAME", "TOPIC"]
 
@@ -57,18 +59,22 @@ class Gnss:
         self.error = ErrorProcess(spec.error, spec.period_s, sensor_generator(seed, "gnss"))
         self.covariance = tuple(np.diag(spec.error.variance(spec.period_s)).reshape(-1).tolist())
         self._r = np.array(spec.position_m, dtype=float)
+        fix, self._at = M.sensor_layout("nav_sat_fix", FRAME, "fix", int(spec.service),
+                                        self.covariance, "diagonal_known")
+        no_fix, at = M.sensor_layout("nav_sat_fix", FRAME, "no_fix", int(spec.service),
+                                     (0.0,) * 9, "unknown")
+        assert at == self._at
+        self._templates = tuple(np.frombuffer(b, dtype=np.uint8) for b in (fix, no_fix))
+        self._latency_ns = M.to_ns(spec.latency_s)
 
     def measure(self, t_s, antenna_map):
         """Fixes of the antenna's true map positions (n, 3) at times t_s (n,):
         (latitude deg, longitude deg, ellipsoidal height m, has_fix) arrays (n,)."""
-        p = np.asarray(antenna_map, dtype=float).reshape(-1, 3)
-        east, north = self.site.east_north(p[:, 0], p[:, 1])
-        err = self.error.draw(len(p))
-        x, y = self.site.map_xy(east + err[:, 0], north + err[:, 1])
-        lat, lon, h = self.site.geodetic(x, y, p[:, 2] + err[:, 2])
-        fix = np.asarray(t_s, dtype=float) >= self.spec.time_to_first_fix_s - 1e-12
-        nan = np.where(fix, 1.0, np.nan)
-        return lat * nan, lon * nan, h * nan, fix
+        p = np.ascontiguousarray(antenna_map, dtype=float).reshape(-1, 3)
+        t = np.ascontiguousarray(t_s, dtype=float).reshape(-1)
+        fixes, fix = fix_rows(t, p, self.error.draw(len(p)), self.site.chart,
+                              self.spec.time_to_first_fix_s)
+        return fixes[:, 0], fixes[:, 1], fixes[:, 2], fix
 
     def messages(self, t_s, lat, lon, h, fix) -> list:
         """(publication time ns, NavSatFix bytes) of fixes at measurement times t_s (n,):
@@ -76,12 +82,17 @@ class Gnss:
         return self.pack(M.stamps_ns(np.asarray(t_s, dtype=float).reshape(-1)), lat, lon, h,
                          fix)
 
-    def items(self, bit: int, truth, rows, t, ns) -> list:
-        """(topic, publication ns, stamp ns, bit, bytes) of the fixes at the samples
-        ``rows`` (times t) of a :class:`~chute_sim.sensors.truth.PayloadTruth` stamped ns
-        (SensorSuite.messages)."""
-        fixes = self.pack(ns, *self.measure(t, truth.point(self._r, rows)))
-        return [(TOPIC, log_ns, k, bit, b) for k, (log_ns, b) in zip(ns.tolist(), fixes)]
+    def items(self, bit: int, truth, mask, t, ns) -> list:
+        """(topic, publication ns, stamp ns, bit, bytes) of the fixes at the samples whose
+        ``mask`` (n,) has ``bit`` set, of a :class:`~chute_sim.sensors.truth.PayloadTruth`
+        at times t (n,) stamped ns (SensorSuite.messages): one compiled call, the bytes of
+        :meth:`pack`."""
+        rows, out = gnss_messages(truth.table, mask, bit, t, ns, self._r,
+                                  self.error.ahead(len(ns)), self.site.chart,
+                                  self.spec.time_to_first_fix_s, *self._templates, self._at)
+        self.error.served(len(rows))
+        return [(TOPIC, k + self._latency_ns, k, bit, b)
+                for k, b in zip(ns[rows].tolist(), split_rows(out))]
 
     def pack(self, ns, lat, lon, h, fix) -> list:
         """(publication time ns, NavSatFix bytes) of fixes stamped ns (n,) int64."""

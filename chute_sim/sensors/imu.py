@@ -21,9 +21,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from chute_common import messages as M
+from chute_common.cdr_rows import split_rows
 
 from chute_sim.sensors.kinematics import imu_rows, specific_force_rows
 from chute_sim.sensors.noise import ErrorModel, ErrorProcess, sensor_generator
+from chute_sim.sensors.readings import imu_messages
 
 __all__ = ["ImuSpec", "Imu", "FRAME", "TOPIC", "specific_force_at"]
 
@@ -71,6 +73,9 @@ class Imu:
         self._gyro_cov = tuple(np.diag(spec.gyro.variance(spec.period_s)).reshape(-1).tolist())
         self._accel_cov = tuple(np.diag(spec.accel.variance(spec.period_s)).reshape(-1).tolist())
         self._r = np.array(spec.position_m, dtype=float)
+        template, self._at = M.sensor_layout("imu_cov", FRAME, self._gyro_cov,
+                                             self._accel_cov)
+        self._template = np.frombuffer(template, dtype=np.uint8)
 
     def measure(self, omega, f_cm, alpha):
         """Readings (rates (n, 3) rad/s, specific forces (n, 3) m/s^2) of the true body
@@ -93,11 +98,14 @@ class Imu:
         """The sensor_msgs/Imu bytes of readings stamped ns (n,) int64."""
         return M.imu_cov_bytes_many(ns, FRAME, omega_m, f_m, self._gyro_cov, self._accel_cov)
 
-    def items(self, bit: int, truth, rows, t, ns) -> list:
-        """(topic, publication ns, stamp ns, bit, bytes) of the samples ``rows`` (times t
-        s) of a :class:`~chute_sim.sensors.truth.PayloadTruth` stamped ns
-        (SensorSuite.messages)."""
-        out = self._readings(truth.table[rows])
-        stamps = ns.tolist()
-        return [(TOPIC, k, k, bit, b)
-                for k, b in zip(stamps, self.pack(ns, out[:, 0:3], out[:, 3:6]))]
+    def items(self, bit: int, truth, mask, t, ns) -> list:
+        """(topic, publication ns, stamp ns, bit, bytes) of the samples whose ``mask``
+        (n,) has ``bit`` set, of a :class:`~chute_sim.sensors.truth.PayloadTruth` stamped
+        ns (n,) (SensorSuite.messages): one compiled call, the bytes of :meth:`pack`."""
+        n = len(ns)
+        rows, out = imu_messages(truth.table, mask, bit, ns, self._r, self.gyro.ahead(n),
+                                 self.accel.ahead(n), self.gyro.limit, self.accel.limit,
+                                 self._template, self._at)
+        self.gyro.served(len(rows))
+        self.accel.served(len(rows))
+        return [(TOPIC, k, k, bit, b) for k, b in zip(ns[rows].tolist(), split_rows(out))]

@@ -137,7 +137,8 @@ class ErrorProcess:
         self.turn_on = start[:n] * np.asarray(model.turn_on_bias)
         self.gm = start[n:] * sigma                      # stationary from the start
         self.rw = np.zeros(n)
-        self._ahead = None                # errors drawn, not yet served (count, axes)
+        self._ahead = np.empty((0, n))   # errors drawn, served from row _next on
+        self._next = 0
         self.limit = np.array(model.range, dtype=float).reshape(n)   # saturation, u
 
     AHEAD = 256
@@ -149,12 +150,23 @@ class ErrorProcess:
         sample are those after its own step (the first sample's Gauss-Markov bias is one
         step from the stationary start). Served from errors drawn :attr:`AHEAD` samples
         at a time: the same values however the samples are chunked."""
-        ahead = self._ahead
-        if ahead is None or len(ahead) < count:
-            more = self._generate(max(self.AHEAD, count - (0 if ahead is None else len(ahead))))
-            ahead = more if ahead is None else np.vstack([ahead, more])
-        out, self._ahead = ahead[:count], ahead[count:]
+        out = self.ahead(count)[:count]
+        self.served(count)
         return out
+
+    def ahead(self, count: int) -> np.ndarray:
+        """The errors of at least the next ``count`` samples (rows, axes), not yet served:
+        a kernel takes the rows it uses and :meth:`served` says how many."""
+        left = len(self._ahead) - self._next
+        if left < count:
+            more = self._generate(max(self.AHEAD, count - left))
+            self._ahead = np.vstack([self._ahead[self._next:], more])
+            self._next = 0
+        return self._ahead[self._next:]
+
+    def served(self, count: int) -> None:
+        """The next ``count`` samples' errors (of :meth:`ahead`) are used."""
+        self._next += count
 
     def _generate(self, count: int) -> np.ndarray:
         """The next ``count`` samples' errors from the generator and the held biases."""

@@ -58,18 +58,15 @@ class SensorSuite:
 
     def messages(self, t_s, mask, X, XDOT, specific_force) -> list:
         """[(topic, publication time ns, bytes)] of the samples, in publication order."""
-        t_s = np.asarray(t_s, dtype=float).reshape(-1)
-        mask = np.asarray(mask, dtype=np.int64).reshape(-1)
+        t_s = np.ascontiguousarray(t_s, dtype=float).reshape(-1)
+        mask = np.ascontiguousarray(mask, dtype=np.int64).reshape(-1)
         if not len(t_s):
             return []
         truth = payload_truth(X, XDOT, specific_force)
+        ns = M.stamps_ns(t_s)
         items = []
         for bit, sensor in enumerate(self.sensors):
-            rows = np.flatnonzero(mask & (1 << bit))
-            if not len(rows):
-                continue
-            t = t_s[rows]
-            items += sensor.items(bit, truth, rows, t, M.stamps_ns(t))
+            items += sensor.items(bit, truth, mask, t_s, ns)
         # publication time, then the sample's time (a late GNSS fix before the IMU sample
         # published with it), then the sensor; stable, so a sensor's own order is kept. The
         # order is the same whichever stretches of the run the samples come in.
