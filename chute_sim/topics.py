@@ -16,8 +16,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from chute_common import messages as M
+from chute_common.cdr_rows import ns_of
 
 from chute_sim.core import outputs as O
+from chute_sim.core.message_rows import pose_rows, state_rows
 from chute_sim.dynamics import STATE_NAMES
 from chute_sim.sensors.suite import SensorSuite
 from chute_sim.transforms import frames_of, tf_bytes, tf_static_bytes
@@ -173,6 +175,23 @@ def outputs_of(X, tension, direction, specific_force, l1, l3) -> Outputs:
     return Outputs(*(out[:, i:i + 3] for i in range(0, O.N_OUTPUT, 3)))
 
 
+STATE_TOPICS = ("/chute/canopy/odom", "/chute/payload/odom", "/chute/riser/force",
+                "/chute/state")
+"""The output-interval messages of :meth:`DynamicsMessages.state_messages`, in order."""
+
+
+def _stamp(t: float) -> int:
+    """t (s) as exact ns: compiled, or :func:`chute_common.messages.to_ns` outside
+    [0, 2**31) s (the packers then refuse past int32 seconds)."""
+    ns = ns_of(t)
+    return ns if ns >= 0 else M.to_ns(t)
+
+
+def _state(x) -> np.ndarray:
+    """A state (26,) as the contiguous float64 array the compiled packers take."""
+    return np.ascontiguousarray(x, dtype=np.float64).reshape(26)
+
+
 class DynamicsMessages:
     """Builds what the dynamics publishes, as CDR bytes ready for a bag or a publisher:
     a step at a time (the node) or a stretch of a run at once (the batch recorder), with
@@ -201,6 +220,19 @@ class DynamicsMessages:
                       for k in range(12)]
         self.sensors = (SensorSuite(scenario.sensors, scenario.site)
                         if scenario.sensors is not None else None)
+        # the templates of the compiled step packers (chute_sim.core.message_rows):
+        # (template as a uint8 array, offset of its first double)
+        def layout(template_and_at):
+            template, at = template_and_at
+            return np.frombuffer(template, dtype=np.uint8).copy(), at
+        pose = layout(M.frame_layout("pose", WORLD_FRAME))
+        self._pose_layout = (pose[0], pose[0], pose[1],
+                             np.frombuffer(M.clock_bytes(0), dtype=np.uint8).copy())
+        self._state_layout = (
+            *layout(M.frame_layout("odometry", WORLD_FRAME, CANOPY_FRAME)),
+            *layout(M.frame_layout("odometry", WORLD_FRAME, PAYLOAD_FRAME)),
+            *layout(M.frame_layout("wrench", PAYLOAD_FRAME)),
+            *layout(M.joint_state_layout(STATE_MESSAGE_NAMES, len(STATE_MESSAGE_NAMES))))
 
     # -- once ----------------------------------------------------------------------
     def scenario_message(self) -> bytes:
@@ -267,14 +299,13 @@ class DynamicsMessages:
 
     def pose_messages(self, t: float, x) -> list:
         """(topic, bytes) that open a step: the two poses and /clock (the bytes of
-        :meth:`pose_items` for one state, by the scalar packers). The poses first: a
+        :meth:`pose_items` for one state, one compiled call). The poses first: a
         lockstep environment answers them while the rest is published."""
-        ps = poses_of(x, self.lengths(t)[0])
-        return [("/chute/canopy/pose", M.pose_stamped_bytes(
-                    t, WORLD_FRAME, ps.canopy[0].tolist(), ps.canopy_xyzw[0].tolist())),
-                ("/chute/payload/pose", M.pose_stamped_bytes(
-                    t, WORLD_FRAME, ps.payload[0].tolist(), ps.payload_xyzw[0].tolist())),
-                ("/clock", M.clock_bytes(t))]
+        ns = _stamp(t)
+        canopy, payload, clock = pose_rows(_state(x), float(self.lengths(t)[0]), ns,
+                                           *self._pose_layout)
+        return [("/chute/canopy/pose", canopy.tobytes()),
+                ("/chute/payload/pose", payload.tobytes()), ("/clock", clock.tobytes())]
 
     def output_due(self, sim) -> bool:
         """Is this step an output time (the interval of :func:`chute_sim.simulate.run`)?"""
@@ -334,26 +365,15 @@ class DynamicsMessages:
         if not self.output_due(sim):
             return []
         self._next_output += self.scenario.output_interval_s
-        # the bytes of output_items for one state, by the scalar packers
+        # the bytes of output_items for one state, one compiled call
         l1, l3 = self.lengths(t)
-        o = outputs_of(x, [ev.tension_N], [ev.riser_direction],
-                       [ev.payload_specific_force_body], l1, l3)
-        ps = poses_of(x, l1)
-        cp1, q1 = ps.canopy[0].tolist(), ps.canopy_xyzw[0].tolist()
-        p3, q3 = ps.payload[0].tolist(), ps.payload_xyzw[0].tolist()
-        w3 = o.payload_rates[0].tolist()
-        out = [
-            ("/chute/canopy/odom", M.odometry_bytes(
-                t, WORLD_FRAME, CANOPY_FRAME, cp1, q1, o.canopy_velocity[0].tolist(),
-                o.canopy_rates[0].tolist())),
-            ("/chute/payload/odom", M.odometry_bytes(
-                t, WORLD_FRAME, PAYLOAD_FRAME, p3, q3, o.payload_velocity[0].tolist(), w3)),
-            ("/chute/riser/force", M.wrench_stamped_bytes(
-                t, PAYLOAD_FRAME, o.riser_force[0].tolist(), o.riser_torque[0].tolist())),
-            ("/chute/state", M.joint_state_bytes(
-                t, STATE_MESSAGE_NAMES, [*np.asarray(x, dtype=float).tolist(),
-                                         *sim.air_enu[0], *sim.air_enu[1]])),
-        ]
+        ns = _stamp(t)
+        air = np.array((*sim.air_enu[0], *sim.air_enu[1]), dtype=float)
+        rows = state_rows(_state(x), float(ev.tension_N),
+                          np.ascontiguousarray(ev.riser_direction, dtype=float),
+                          np.ascontiguousarray(ev.payload_specific_force_body, dtype=float),
+                          float(l1), float(l3), air, ns, *self._state_layout)
+        out = [(topic, row.tobytes()) for topic, row in zip(STATE_TOPICS, rows)]
         if self.marker_due(t):
             out.append(("/chute/markers", self.markers(t, x, ev.tension_N,
                                                        ev.confluence_offset_m)))

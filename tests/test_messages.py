@@ -646,3 +646,37 @@ def test_joint_state_bytes_from_the_cached_layout_equal_the_serializer(names, co
         assert list(msg.name) == names and msg.position.tolist() == values
         assert msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec == m.to_ns(t)
         assert m.serialize(msg) == data
+
+
+@pytest.mark.parametrize("case", ["cases/main_pendulum", "cases/full_sequence"])
+def test_a_steps_compiled_messages_are_the_batch_packers_bytes(case):
+    """The dynamics node's per-step messages (one compiled call each,
+    chute_sim/core/message_rows.py) against the batch bag's packers (numpy rows,
+    DynamicsMessages.pose_items / output_items, checked against ``serialize`` above) on
+    the states of a run, a recovery sequence's moving canopy CP included; and at a
+    negative time, stamped through to_ns."""
+    from chute_sim.simulate import Simulation
+    from chute_sim.topics import DynamicsMessages, STATE_TOPICS
+    from conftest import scenario_from
+    sc = scenario_from(case, integration={"t_max_s": 6.0})
+    sim = Simulation(sc)
+    msgs = DynamicsMessages(sc, sim.model)
+    checked = 0
+    while not sim.finished:
+        sim.set_air((1.5, -0.5, 0.25), (0.75, 2.0, -0.125))
+        ev = sim.evaluate()
+        for t in (sim.t, -0.75):
+            ns = np.array([m.to_ns(t)])
+            step = dict(msgs.pose_messages(t, sim.x))
+            batch = msgs.pose_items(ns, sim.x[None, :])
+            assert step == {topic: rows[0] for topic, rows in batch.items()}
+            msgs._next_output = -1.0        # every step an output time
+            step = dict(msgs.state_messages(type("S", (), {"t": t, "x": sim.x,
+                        "air_enu": sim.air_enu, "finished": False}), ev))
+            batch = msgs.output_items(ns, sim.x[None, :], np.ravel(sim.air_enu)[None, :],
+                                      [ev.tension_N], [ev.riser_direction],
+                                      [ev.payload_specific_force_body])
+            assert {k: step[k] for k in STATE_TOPICS} == {k: batch[k][0] for k in STATE_TOPICS}
+            checked += 1
+        sim.step()
+    assert checked > 150

@@ -88,9 +88,12 @@ def preload(case: str | None) -> None:
         sc = load_scenario(case)
         sim = Simulation(sc)
         sim.set_air((0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
-        sim.evaluate()
+        ev = sim.evaluate()
+        msgs = DynamicsMessages(sc, sim.model)
+        msgs.pose_messages(sim.t, sim.x)        # the step's packers
+        msgs.state_messages(sim, ev)
         sim.step()                              # the loop's and the sensors' kernels
-        DynamicsMessages(sc, sim.model).sensor_messages(sim.take_sensor_samples())
+        msgs.sensor_messages(sim.take_sensor_samples())
         if sim.model.kind in ("rigid", "dynamic"):     # the models it linearizes
             from chute_analysis.stability.linearize import jacobian
             from chute_analysis.stability.ripple import OnlineLinearizer  # noqa: F401
