@@ -75,8 +75,9 @@ class StopRequest:
     """Whether SIGINT or SIGTERM came while a study ran.
 
     The signal raises KeyboardInterrupt where the main thread is; when that is a
-    finalizer (distributed's ``Future.__del__``), Python prints "Exception ignored" and
-    the interrupt is lost. The flag is not: :meth:`guard` raises it again at the next
+    finalizer (distributed's ``Future.__del__``, a WeakSet's callback) the interrupt is
+    lost there (:func:`interrupts_as_keyboard` keeps Python's "Exception ignored" report
+    of it off stderr). The flag is not: :meth:`guard` raises it again at the next
     finished batch or evaluation, and the command checks it before it reports success.
     """
 
@@ -105,14 +106,21 @@ def interrupts_as_keyboard():
     def handler(signum, frame):
         stop.requested = True
         raise KeyboardInterrupt
+    def unraisable(info):
+        # the interrupt raised in a finalizer: lost there, kept in the flag; no
+        # "Exception ignored" traceback for a Ctrl-C
+        if not (stop.requested and isinstance(info.exc_value, KeyboardInterrupt)):
+            previous(info)
     try:
         old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
     except ValueError:                 # not the main thread
         yield stop
         return
+    previous, sys.unraisablehook = sys.unraisablehook, unraisable
     try:
         yield stop
     finally:
+        sys.unraisablehook = previous
         for s, h in old.items():
             signal.signal(s, h)
 
