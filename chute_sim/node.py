@@ -265,15 +265,23 @@ class DynamicsNode(Node):
             for topic, data in items:
                 feed.add(topic, data)
             feed.flush()
+        read = {}
         for topic, data in items:
-            self._write(topic, data)
+            self._write(topic, data, read)
             self.published[topic] += 1
 
-    def _write(self, topic: str, data: bytes) -> None:
-        """Hand ``data`` to DDS, unless ``topic`` is volatile and no reader is matched."""
+    def _write(self, topic: str, data: bytes, read: dict) -> None:
+        """Hand ``data`` to DDS, unless ``topic`` is volatile and no reader is matched.
+        ``read``: {topic: has a reader} of this burst of messages, each topic asked once
+        (the question costs 4-7 us in the graph, and a step has ~8 IMU samples)."""
         pub = self.pubs[topic]
-        if topic not in _VOLATILE or pub.get_subscription_count():
-            pub.publish(data)
+        if topic in _VOLATILE:
+            matched = read.get(topic)
+            if matched is None:
+                matched = read[topic] = pub.get_subscription_count() > 0
+            if not matched:
+                return
+        pub.publish(data)
 
     def _publish_sensors(self, until_ns, rtf=None, stop=None) -> None:
         """Publish the sensors' messages due by ``until_ns`` (all with None); in realtime
@@ -287,6 +295,7 @@ class DynamicsNode(Node):
             for topic, _, data in queue[:due]:
                 feed.add(topic, data)
             feed.flush()
+        read = {}
         for k in range(due):
             topic, ns, data = queue[k]
             if rtf is not None:
@@ -297,7 +306,8 @@ class DynamicsNode(Node):
                 if feed is not None:
                     feed.add(topic, data)
                     feed.flush()
-            self._write(topic, data)
+                read = {}                       # paced: each message asks when it is due
+            self._write(topic, data, read)
             self.published[topic] += 1
         del queue[:due]
 
