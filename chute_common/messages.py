@@ -35,7 +35,7 @@ __all__ = [
     "vector3_stamped", "joint_state", "string", "clock", "diagnostic_array",
     "marker", "marker_array", "canopy_dome_points", "MARKER_KINDS", "DIAGNOSTIC_LEVELS",
     "string_bytes", "diagnostic_array_bytes", "definition", "sensor_layout",
-    "frame_layout", "joint_state_layout",
+    "frame_layout", "joint_state_layout", "twist_layout", "vector3_layout", "stamped_bytes",
 ]
 
 _TYPESTORE = None
@@ -610,10 +610,33 @@ def _twist_layout(frame_id: str, covariance: tuple) -> tuple:
 
 def vector3_stamped_bytes(t_s, frame_id: str, v) -> bytes:
     """Same bytes as ``serialize(vector3_stamped(...))``."""
+    return _stamped(vector3_layout(frame_id), t_s, (0, tuple(v)))
+
+
+@functools.lru_cache(maxsize=16)
+def vector3_layout(frame_id: str) -> tuple:
+    """(bytes of a Vector3Stamped in ``frame_id`` with a zero vector at t = 0, byte offset
+    of its first double)."""
     c = _Cdr()
-    c.header(t_s, frame_id.encode())
-    c.doubles(tuple(v))
-    return c.done()
+    c.header(0, frame_id.encode())
+    at = _doubles_at(c)
+    c.doubles((0.0,) * 3)
+    return c.done(), at
+
+
+def twist_layout(frame_id: str, covariance) -> tuple:
+    """(bytes of a TwistWithCovarianceStamped in ``frame_id`` with this covariance (36)
+    and a zero twist at t = 0, byte offset of its first double): held by a node that
+    sends many, for :func:`stamped_bytes`."""
+    return _twist_layout(frame_id, _key(covariance))
+
+
+def stamped_bytes(layout, t_s, *blocks) -> bytes:
+    """A fixed-layout message from its ``layout`` (template, offset of its first double:
+    :func:`frame_layout`, :func:`twist_layout`, :func:`vector3_layout`,
+    :func:`joint_state_layout`): the stamp of ``t_s`` and each (offset from the first
+    double, values) block of doubles written in; the bytes of the type's packer."""
+    return _stamped(layout, t_s, *blocks)
 
 
 def joint_state_bytes(t_s, names, positions) -> bytes:

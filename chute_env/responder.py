@@ -47,6 +47,10 @@ class EnvironmentResponder:
         self.air_mass = air_mass
         self.payload_offset = float(payload_cp_offset_m)
         self.frame_id = frame_id
+        # every answer's layout, built once: a pose's answers cost their numbers only
+        self._twist = M.twist_layout(frame_id, UNKNOWN_COV)
+        self._vector3 = M.vector3_layout(frame_id)
+        self._atmosphere = M.joint_state_layout(ATMOSPHERE_NAMES, len(ATMOSPHERE_NAMES))
 
     def point(self, position, q_xyzw, offset: float):
         if offset == 0.0:
@@ -80,15 +84,13 @@ class EnvironmentResponder:
     def canopy(self, t: float, position, q_xyzw) -> list:
         """(topic, bytes) answering a canopy pose: the wind at the canopy CP."""
         w = self.canopy_air(t, position, q_xyzw)
-        return [(WIND_CANOPY, M.twist_with_covariance_stamped_bytes(
-            t, self.frame_id, w, (0.0, 0.0, 0.0), UNKNOWN_COV))]
+        return [(WIND_CANOPY, M.stamped_bytes(self._twist, t, (0, (*w, 0.0, 0.0, 0.0))))]
 
     def payload(self, t: float, position, q_xyzw) -> list:
         """(topic, bytes) answering a payload pose: wind, gust and atmosphere at its CP."""
         w, g, (rho, pres, temp) = self.payload_air(t, position, q_xyzw)
         return [
-            (WIND, M.twist_with_covariance_stamped_bytes(
-                t, self.frame_id, w, (0.0, 0.0, 0.0), UNKNOWN_COV)),
-            (GUST, M.vector3_stamped_bytes(t, self.frame_id, g)),
-            (ATMOSPHERE, M.joint_state_bytes(t, ATMOSPHERE_NAMES, [rho, pres, temp])),
+            (WIND, M.stamped_bytes(self._twist, t, (0, (*w, 0.0, 0.0, 0.0)))),
+            (GUST, M.stamped_bytes(self._vector3, t, (0, g))),
+            (ATMOSPHERE, M.stamped_bytes(self._atmosphere, t, (0, (rho, pres, temp)))),
         ]
