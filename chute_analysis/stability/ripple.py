@@ -131,29 +131,34 @@ def _ripple_amplitude(chart, X_window, t_window, t0, omega) -> float:
 
 
 def linearize_filtered(model, t, X, air, t0: float, x0, air0, *, perturbation="scaled",
-                       inst=None, detail: bool = True):
+                       inst=None, detail: bool = True, inst_detailed=None):
     """The mode table about the ripple-filtered reference at t0.
 
     ``(x0, air0)`` is the instantaneous state and held air at t0 (for the ripple's first
     frequency estimate and the modes' ``frozen_sigma``); ``t, X, air`` the samples around
     it (see :func:`filtered_reference`); ``inst`` the instantaneous table if already
-    computed. ``detail=False`` (a study's margins): no eigenvalue error estimates, no
-    ripple amplitude, no ``frozen_sigma``; the reference, eigenvalues, names and
-    structural flags are the same. Returns a ModeTable with ``reference`` set.
+    computed, and ``inst_detailed()`` the same table with the ``detail`` it lacks, where
+    ``inst`` was computed without (the online linearizer's: only a fallback returns it).
+    ``detail=False`` (a study's margins): no eigenvalue error estimates, no ripple
+    amplitude, no ``frozen_sigma``; the reference, eigenvalues, names and structural
+    flags are the same. Returns a ModeTable with ``reference`` set.
     """
     if inst is None:
         inst = jacobian(model, t0, x0, air0, perturbation=perturbation).modes(detail)
+
+    def fallback(why):
+        table = inst if inst_detailed is None else inst_detailed()
+        table.reference_note = {"fallback": why}
+        return table
     fast = ripple_mode(inst)
     if fast is None:
-        inst.reference_note = {"fallback": "no riser pair to filter"}
-        return inst
+        return fallback("no riser pair to filter")
     omega = fast.omega
     table = lin = None
     for _ in range(2):
         ref = filtered_reference(t, X, air, t0, omega)
         if isinstance(ref, str):
-            inst.reference_note = {"fallback": ref}
-            return inst
+            return fallback(ref)
         xr, air_r, note = ref
         xr = model.project(np.asarray(xr, dtype=float))
         lin = jacobian(model, t0, xr, air_r, perturbation=perturbation)
@@ -212,7 +217,10 @@ class OnlineLinearizer:
         """Linearize at the state pushed last."""
         t0, x0, a = self.t[-1], self.x[-1], self.air[-1]
         air0 = (tuple(a[:3]), tuple(a[3:]))
-        inst = jacobian(self.model, t0, x0, air0, perturbation=self.perturbation).modes()
+        lin = jacobian(self.model, t0, x0, air0, perturbation=self.perturbation)
+        # without the error estimates (a third of its modes' cost): the filtered table is
+        # the one presented; only a fallback to this one computes them (_table)
+        inst = lin.modes(False)
         fast = ripple_mode(inst)
         period = 0.0 if fast is None else 2.0 * math.pi / fast.omega
         spacing = self.t[-1] - self.t[-2] if len(self.t) > 1 else 0.0
@@ -222,16 +230,19 @@ class OnlineLinearizer:
                                                "quarter of the ripple period"}
             period = 0.0
         self.period_max = max(self.period_max, period)
-        self.pending.append((t0, x0, air0, inst, period))
+        self.pending.append((t0, x0, air0, inst, period, lin))
 
     def _table(self, item):
-        t0, x0, air0, inst, period = item
+        t0, x0, air0, inst, period, lin = item
         if self.reference == INSTANTANEOUS or period == 0.0:
-            if self.reference != INSTANTANEOUS and inst.reference_note is None:
-                inst.reference_note = {"fallback": "no riser pair to filter"}
-            return inst
+            table = lin.modes()
+            table.reference_note = inst.reference_note
+            if self.reference != INSTANTANEOUS and table.reference_note is None:
+                table.reference_note = {"fallback": "no riser pair to filter"}
+            return table
         return linearize_filtered(self.model, self.t, self.x, self.air, t0, x0, air0,
-                                  perturbation=self.perturbation, inst=inst)
+                                  perturbation=self.perturbation, inst=inst,
+                                  inst_detailed=lin.modes)
 
     def ready(self) -> list:
         """Tables whose windows the stream has completed, oldest first."""
