@@ -34,7 +34,7 @@ __all__ = [
     "pose_stamped", "odometry", "imu", "wrench_stamped", "twist_with_covariance_stamped",
     "vector3_stamped", "joint_state", "string", "clock", "diagnostic_array",
     "marker", "marker_array", "canopy_dome_points", "MARKER_KINDS", "DIAGNOSTIC_LEVELS",
-    "string_bytes", "diagnostic_array_bytes", "definition", "sensor_layout",
+    "string_bytes", "string_text", "diagnostic_array_bytes", "definition", "sensor_layout",
     "frame_layout", "joint_state_layout", "twist_layout", "vector3_layout", "stamped_bytes",
 ]
 
@@ -834,6 +834,21 @@ def string_bytes(text: str) -> bytes:
     c = _Cdr()
     c.string(text.encode())
     return c.done()
+
+
+def string_text(data) -> str:
+    """The text of std_msgs/String CDR bytes (either byte order), the inverse of
+    :func:`string_bytes`, without the type store (~0.2 s to build in a process that needs
+    nothing else of it). ValueError for bytes that are not one."""
+    try:
+        order = "<" if data[1] == 1 else ">"          # encapsulation: CDR_LE / CDR_BE
+        (n,) = struct.unpack_from(order + "I", data, 4)
+    except (IndexError, TypeError, struct.error) as exc:
+        raise ValueError(f"not a std_msgs/String ({exc})") from None
+    if n == 0 or 8 + n > len(data) or data[7 + n] != 0:
+        raise ValueError(f"not a std_msgs/String (a string of {n} bytes with its "
+                         f"terminator in a message of {len(data)})")
+    return bytes(data[8:7 + n]).decode("utf-8")
 
 
 def diagnostic_array_bytes(t_s: float, statuses: Iterable[tuple]) -> bytes:

@@ -178,12 +178,13 @@ def main(args=None) -> int:
                 Path(ready).write_text("ready\n")
 
         def _subscribe(self, name, msgtype, qos, callback=None):
-            from chute_common.messages import TYPESTORE
+            from chute_common.messages import definition
             try:
                 cls = message_class(msgtype)
-                if msgtype not in TYPESTORE.types:           # a type rosbags cannot store
-                    raise ValueError(msgtype)
-            except (ImportError, AttributeError, ValueError):
+                # KeyError: a type rosbags cannot store (its definitions are cached: the
+                # type store itself, ~0.2 s to build, is not needed for a bag)
+                definition(msgtype)
+            except (ImportError, AttributeError, ValueError, KeyError):
                 self.skipped[name] = msgtype
                 self.get_logger().warn(f"not recording {name}: type {msgtype} not available",
                                        throttle_duration_sec=5.0)
@@ -299,7 +300,7 @@ def main(args=None) -> int:
             from chute_common import messages as M
             from chute_sim.transforms import StateFrames, tf_static_bytes
             try:
-                doc = json.loads(M.deserialize(data, "std_msgs/msg/String").data)
+                doc = json.loads(M.string_text(data))
                 self.frames = StateFrames.from_document(doc)
                 sensors = doc["derived"].get("sensor_frames") or []
                 latency = doc["derived"].get("gnss_latency_s")

@@ -680,3 +680,19 @@ def test_a_steps_compiled_messages_are_the_batch_packers_bytes(case):
             checked += 1
         sim.step()
     assert checked > 150
+
+
+@pytest.mark.parametrize("text", ["", "{}", "a", "abc", "ümlaut ✓", json.dumps({"x": [1, 2]}) * 7])
+def test_string_text_reads_what_serialize_writes(text):
+    """string_text (the recorder reads /chute/scenario with it, without the type store)
+    is the type store's deserialize of std_msgs/String, for texts of every length mod 4
+    and both byte orders; a message cut short or without its terminator is refused."""
+    data = m.serialize(m.string(text))
+    assert data == m.string_bytes(text)
+    assert m.string_text(data) == m.deserialize(data, "std_msgs/msg/String").data == text
+    body = text.encode()
+    big = b"\x00\x00\x00\x00" + struct.pack(">I", len(body) + 1) + body + b"\x00"
+    assert m.string_text(big) == text
+    for bad in (data[:7 + len(body)], data[:4], b"", data[:8 + len(body)] + b"x"):
+        with pytest.raises(ValueError):
+            m.string_text(bad)
