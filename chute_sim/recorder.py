@@ -70,6 +70,7 @@ FEED_MEMORY = 100_000
 """Feed records of a topic kept to recognise their DDS copies (see RecorderNode._on_fed)."""
 
 BATCH_S = 0.02          # the recorder wakes at most ~50 times a second
+GRAPH_SETTLE_S = 5.0    # without a scenario: topics without a message enter the bag after this
 RECORD_PATTERN = re.compile(r"^(/chute/.*|/diagnostics|/clock)$")
 # types whose CDR starts with a std_msgs/Header (or is a builtin Time, /clock)
 LATENT = ("/chute/payload/gnss",)   # logged at stamp + the scenario's latency
@@ -151,6 +152,7 @@ def main(args=None) -> int:
             # messages whose log time needs the scenario (the GNSS latency), held until
             # it is here (or the recorder closes): DDS keeps no order across topics
             self.scenario_seen = False
+            self.born = time.monotonic()
             self.held = []                  # (topic, bytes)
             # the dynamics' and the environment's high-rate topics from their feed files,
             # not over DDS: (stats key, reader, writing node)
@@ -339,12 +341,22 @@ def main(args=None) -> int:
             self.writer.write_many([("/tf", t, b) for t, b in zip(stamps, tfs)])
             self.counts["/tf"] = self.counts.get("/tf", 0) + len(tfs)
 
+        def _register_published(self) -> None:
+            """Enter every subscribed topic with a publisher and no message yet."""
+            for name in self.types:
+                if not self.writer.has_topic(name) and self.count_publishers(name):
+                    self._register(name)
+
         def _tick(self):
             self.write_pending()
             self.writer.flush()
-            for name in self.types:          # a topic enters the bag with its publishers
-                if not self.writer.has_topic(name) and self.count_publishers(name):
-                    self._register(name)
+            # a topic enters the bag with its publishers' QoS (at its first message, or
+            # here with none yet): here only once the graph is whole, i.e. the dynamics,
+            # started last by chute launch, has sent its scenario (or GRAPH_SETTLE_S
+            # passed: another graph), so that a topic two nodes publish is not entered
+            # with the one discovered first
+            if self.scenario_seen or time.monotonic() - self.born > GRAPH_SETTLE_S:
+                self._register_published()
             for name, node in self.fed.items():
                 # another publisher than the feed's node on a fed topic: its messages come
                 # over DDS (with the feed node's copies, dropped in _on_fed)
@@ -376,6 +388,7 @@ def main(args=None) -> int:
                 reader.close()
             self._release()                  # no scenario came: at their stamps
             self.write_pending()
+            self._register_published()
             self.writer.close()
             stats = self.params["stats_file"]
             if stats:
