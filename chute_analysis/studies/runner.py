@@ -102,12 +102,15 @@ def open_client(workers: int | None = None, scheduler: str | None = None):
     # and listen on a free loopback port (not 8787, which another program may hold)
     # The worker processes ignore SIGINT (they inherit it from here while they start):
     # Ctrl-C on a terminal reaches the whole process group, and the command, not its
-    # workers, decides what an interrupt does.
+    # workers, decides what an interrupt does. Their logs are kept to CRITICAL: what
+    # they log at ERROR is the comm closing under them as the command shuts the cluster
+    # down (a heartbeat caught mid-way, with its traceback, after a Ctrl-C); a task's
+    # error reaches the command as its exception, a dead worker through the scheduler.
     with dask.config.set({"distributed.scheduler.http.routes": [],
                           "distributed.worker.http.routes": []}), _sigint_ignored():
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                                host="127.0.0.1", scheduler_port=0, dashboard_address=None,
-                               worker_dashboard_address=None, silence_logs=logging.ERROR,
+                               worker_dashboard_address=None, silence_logs=logging.CRITICAL,
                                scheduler_kwargs={"dashboard": False,
                                                  "dashboard_address": "127.0.0.1:0"})
     try:
