@@ -27,7 +27,7 @@ from typing import Any, Iterable, Sequence
 
 import numpy as np
 
-from chute_common.cdr_rows import stamps_rows
+from chute_common.cdr_rows import ns_of, stamps_rows
 
 __all__ = [
     "TYPESTORE", "typestore", "serialize", "deserialize", "to_ns", "stamp",
@@ -159,6 +159,10 @@ def to_ns(t_s: float) -> int:
     The exact binary value of the float times 1e9, rounded half to even (so 0.1 s gives
     100_000_000 ns). Integers are converted without rounding.
     """
+    if type(t_s) is float:                 # 0 <= t < 2**31 s: compiled, exact (ns_of)
+        ns = ns_of(t_s)
+        if ns >= 0:
+            return int(ns)
     if isinstance(t_s, Integral):
         return int(t_s) * _NS_PER_S
     value = float(t_s)

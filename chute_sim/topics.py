@@ -16,7 +16,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from chute_common import messages as M
-from chute_common.cdr_rows import ns_of
 
 from chute_sim.core import outputs as O
 from chute_sim.core.message_rows import pose_rows, state_rows
@@ -180,13 +179,6 @@ STATE_TOPICS = ("/chute/canopy/odom", "/chute/payload/odom", "/chute/riser/force
 """The output-interval messages of :meth:`DynamicsMessages.state_messages`, in order."""
 
 
-def _stamp(t: float) -> int:
-    """t (s) as exact ns: compiled, or :func:`chute_common.messages.to_ns` outside
-    [0, 2**31) s (the packers then refuse past int32 seconds)."""
-    ns = ns_of(t)
-    return ns if ns >= 0 else M.to_ns(t)
-
-
 def _state(x) -> np.ndarray:
     """A state (26,) as the contiguous float64 array the compiled packers take."""
     return np.ascontiguousarray(x, dtype=np.float64).reshape(26)
@@ -301,7 +293,7 @@ class DynamicsMessages:
         """(topic, bytes) that open a step: the two poses and /clock (the bytes of
         :meth:`pose_items` for one state, one compiled call). The poses first: a
         lockstep environment answers them while the rest is published."""
-        ns = _stamp(t)
+        ns = M.to_ns(t)
         canopy, payload, clock = pose_rows(_state(x), float(self.lengths(t)[0]), ns,
                                            *self._pose_layout)
         return [("/chute/canopy/pose", canopy.tobytes()),
@@ -367,7 +359,7 @@ class DynamicsMessages:
         self._next_output += self.scenario.output_interval_s
         # the bytes of output_items for one state, one compiled call
         l1, l3 = self.lengths(t)
-        ns = _stamp(t)
+        ns = M.to_ns(t)
         air = np.array((*sim.air_enu[0], *sim.air_enu[1]), dtype=float)
         rows = state_rows(_state(x), float(ev.tension_N),
                           np.ascontiguousarray(ev.riser_direction, dtype=float),

@@ -425,18 +425,30 @@ def test_fast_serializers_give_the_type_store_bytes(seed):
 
 # --- the bulk packers give the scalar packers' bytes, row by row -----------------------
 
+def _exact_ns(t: float) -> int:
+    """The float's exact binary value times 1e9, rounded half to even: Fraction
+    arithmetic, independent of the two-product both to_ns and stamps_ns use."""
+    from fractions import Fraction
+    return round(Fraction(t) * 10**9)
+
+
 def test_vectorised_stamps_are_the_exact_nanoseconds_ties_included():
-    # stamps_ns rounds f 1e9 by a two-product; to_ns by exact integer arithmetic. Sample
-    # clocks (k / rate), random times, the ties of k / 1024 s (976562.5 ns: half to even)
-    # and the doubles on either side of them, where only the product's error decides
+    # stamps_ns and to_ns round f 1e9 by a two-product (compiled, chute_common/cdr_rows);
+    # _exact_ns by exact rational arithmetic. Sample clocks (k / rate), random times, the
+    # ties of k / 1024 s (976562.5 ns: half to even) and the doubles on either side of
+    # them, where only the product's error decides; negative times and times past
+    # 2**31 s (to_ns's integer path)
     rng = np.random.default_rng(7)
     ties = np.arange(1, 5000) / 1024.0
     cases = [rng.uniform(0, 3000, 20000), rng.uniform(0, 1e-6, 2000), ties,
              np.nextafter(ties, 0.0), np.nextafter(ties, 1e9),
              *(np.arange(20000) / rate for rate in (100.0, 128.0, 25.0, 3.0, 16.0)),
-             np.array([0.0, 1e-9, 0.5e-9, 1.5e-9, 2.0 ** 31 - 1e-3])]
+             np.array([0.0, 1e-9, 0.5e-9, 1.5e-9, 2.0 ** 31 - 1e-3, 2.0 ** 31, 3e9]),
+             -rng.uniform(0, 3000, 2000), -ties]
     for t in cases:
-        assert m.stamps_ns(t).tolist() == [m.to_ns(v) for v in t.tolist()]
+        exact = [_exact_ns(v) for v in t.tolist()]
+        assert m.stamps_ns(t).tolist() == exact
+        assert [m.to_ns(v) for v in t.tolist()] == exact
     assert m.stamps_ns([1 / 1024, 3 / 1024]).tolist() == [976562, 2929688]   # .5: to even
 
 
