@@ -56,6 +56,8 @@ _VOLATILE = frozenset(t.name for t in _OWN if t.qos != "transient_local")
 """Topics whose messages reach only the readers matched when they are written: with no
 reader matched, the write is skipped (the same for every reader, and ~5-7 us of the step
 loop each in a lockstep graph, where the recorder and the analysis read the feed)."""
+POSE_TOPICS = ("/chute/canopy/pose", "/chute/payload/pose")
+"""What the environment answers: with it expected, the run waits for its readers."""
 
 PARAMETERS = {
     "scenario": dict(default="", read_only=True,
@@ -405,7 +407,12 @@ class DynamicsNode(Node):
         """What still keeps the run from starting (empty when it may start)."""
         missing = []
         subscribed = set()
+        # a fed topic's recorder reads the feed: no reader is needed on it, except the
+        # environment's on the poses it answers (a pose written before its reader matched
+        # is lost, and the run waits its air_input.timeout_s for the answer)
         fed = DYNAMICS_TOPICS if self.feed is not None else ()
+        if ENVIRONMENT_NODE in nodes:
+            fed = tuple(t for t in fed if t not in POSE_TOPICS)
         for name, pub in self.pubs.items():
             infos = self.get_subscriptions_info_by_topic(name)
             subscribed |= {i.node_name for i in infos}
