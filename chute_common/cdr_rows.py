@@ -6,8 +6,9 @@ an odometry) is a template (:mod:`chute_common.messages` builds it once with its
 writer) whose header stamp and doubles change from one message to the next. Kernels that
 compute many readings at once (:mod:`chute_sim.sensors`) write them into copies of their
 templates here, row by row, instead of one ``struct`` call per message: the same
-little-endian IEEE bytes (the platform's own order; :data:`LITTLE_ENDIAN` is checked by
-the callers), the stamp the same exact nanoseconds as :func:`chute_common.messages.to_ns`.
+little-endian IEEE bytes (written in the platform's own order, so this module refuses to
+import on a big-endian one), the stamp the same exact nanoseconds as
+:func:`chute_common.messages.to_ns`.
 """
 from __future__ import annotations
 
@@ -18,10 +19,11 @@ import numpy as np
 
 from chute_common.jit import jit
 
-__all__ = ["LITTLE_ENDIAN", "SPLIT", "ns_of", "stamps_rows", "put_stamp", "put_doubles",
-           "split_rows"]
+__all__ = ["SPLIT", "ns_of", "stamps_rows", "put_stamp", "put_doubles", "split_rows"]
 
-LITTLE_ENDIAN = sys.byteorder == "little"
+if sys.byteorder != "little":       # put_stamp and put_doubles write native bytes; CDR_LE
+    raise ImportError("chute_common.cdr_rows writes little-endian CDR in the platform's "
+                      f"byte order, and this platform is {sys.byteorder}-endian")
 SPLIT = 134217729.0          # 2**27 + 1: Veltkamp's split of a double into two halves
 _NS_PER_S = 1_000_000_000
 _INT32_MIN, _INT32_MAX = -2**31, 2**31 - 1

@@ -22,7 +22,7 @@ import numpy as np
 from chute_common.jit import jit
 
 __all__ = ["A_M", "F", "B_M", "E2", "geodetic_to_ecef", "ecef_to_geodetic",
-           "ecef_to_geodetic_one", "enu_rotation", "ecef_to_enu", "enu_to_ecef",
+           "ecef_to_geodetic_one", "over_points", "enu_rotation", "ecef_to_enu", "enu_to_ecef",
            "radii_of_curvature"]
 
 A_M = 6378137.0                      # m, semi-major axis (TR8350.2 Table 3.1)
@@ -78,18 +78,23 @@ def _ecef_to_geodetic_rows(x, y, z):
     return lat, lon, h
 
 
+def over_points(kernel, x_m, y_m, z_m, *before):
+    """``kernel(*before, x, y, z)`` -> three (n,) arrays, for broadcast points (m): the
+    results in the points' shape, scalars for scalar points."""
+    x, y, z = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (x_m, y_m, z_m)))
+    shape = x.shape
+    a, b, c = kernel(*before, *(np.ascontiguousarray(v).reshape(-1) for v in (x, y, z)))
+    if not shape:
+        return a[0], b[0], c[0]
+    return a.reshape(shape), b.reshape(shape), c.reshape(shape)
+
+
 def ecef_to_geodetic(x_m, y_m, z_m):
     """Latitude, longitude (deg) and ellipsoidal height (m) of ECEF points (m).
 
     Vermeille's (2002) closed form (:func:`ecef_to_geodetic_one`); arrays broadcast.
     """
-    x, y, z = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (x_m, y_m, z_m)))
-    shape = x.shape
-    lat, lon, h = _ecef_to_geodetic_rows(*(np.ascontiguousarray(v).reshape(-1)
-                                           for v in (x, y, z)))
-    if not shape:
-        return lat[0], lon[0], h[0]
-    return lat.reshape(shape), lon.reshape(shape), h.reshape(shape)
+    return over_points(_ecef_to_geodetic_rows, x_m, y_m, z_m)
 
 
 def enu_rotation(lat_deg: float, lon_deg: float) -> np.ndarray:

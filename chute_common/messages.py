@@ -542,10 +542,12 @@ def clock_bytes(t_s: float) -> bytes:
     return _ENCAPSULATION + struct.pack("<iI", sec, nsec)
 
 
-def _stamped(template_and_at, t_s, *blocks) -> bytes:
-    """A fixed-layout message from its (template, offset of the first double): the stamp
-    of t_s and each (offset from the first double, values) block of doubles written in."""
-    template, at = template_and_at
+def stamped_bytes(layout, t_s, *blocks) -> bytes:
+    """A fixed-layout message from its ``layout`` (template, offset of its first double:
+    :func:`frame_layout`, :func:`twist_layout`, :func:`vector3_layout`,
+    :func:`joint_state_layout`): the stamp of ``t_s`` and each (offset from the first
+    double, values) block of doubles written in; the bytes of the type's packer."""
+    template, at = layout
     sec, nsec = divmod(to_ns(t_s), _NS_PER_S)
     b = bytearray(template)
     _STAMP.pack_into(b, 4, sec, nsec)
@@ -570,13 +572,13 @@ def frame_layout(kind: str, frame_id: str, child_frame_id: str = "") -> tuple:
 
 def pose_stamped_bytes(t_s, frame_id: str, position, quat_xyzw) -> bytes:
     """Same bytes as ``serialize(pose_stamped(...))``."""
-    return _stamped(frame_layout("pose", frame_id), t_s, (0, (*position, *quat_xyzw)))
+    return stamped_bytes(frame_layout("pose", frame_id), t_s, (0, (*position, *quat_xyzw)))
 
 
 def odometry_bytes(t_s, frame_id: str, child_frame_id: str, position, quat_xyzw,
                    linear_velocity_child, angular_velocity_child) -> bytes:
     """Same bytes as ``serialize(odometry(...))`` with zero (unknown) covariances."""
-    return _stamped(frame_layout("odometry", frame_id, child_frame_id), t_s,
+    return stamped_bytes(frame_layout("odometry", frame_id, child_frame_id), t_s,
                     (0, (*position, *quat_xyzw)),
                     (8 * 43, (*linear_velocity_child, *angular_velocity_child)))
 
@@ -591,14 +593,14 @@ def imu_bytes(t_s, frame_id: str, quat_xyzw, angular_velocity, linear_accelerati
 
 def wrench_stamped_bytes(t_s, frame_id: str, force, torque) -> bytes:
     """Same bytes as ``serialize(wrench_stamped(...))``."""
-    return _stamped(frame_layout("wrench", frame_id), t_s, (0, (*force, *torque)))
+    return stamped_bytes(frame_layout("wrench", frame_id), t_s, (0, (*force, *torque)))
 
 
 def twist_with_covariance_stamped_bytes(t_s, frame_id: str, linear, angular, covariance) -> bytes:
     """Same bytes as ``serialize(twist_with_covariance_stamped(...))``: the layout with its
     covariance built once per frame and covariance (the environment's answers, one per
     pose), the stamp and the six doubles written in."""
-    return _stamped(_twist_layout(frame_id, _key(covariance)), t_s, (0, (*linear, *angular)))
+    return stamped_bytes(_twist_layout(frame_id, _key(covariance)), t_s, (0, (*linear, *angular)))
 
 
 @functools.lru_cache(maxsize=16)
@@ -614,7 +616,7 @@ def _twist_layout(frame_id: str, covariance: tuple) -> tuple:
 
 def vector3_stamped_bytes(t_s, frame_id: str, v) -> bytes:
     """Same bytes as ``serialize(vector3_stamped(...))``."""
-    return _stamped(vector3_layout(frame_id), t_s, (0, tuple(v)))
+    return stamped_bytes(vector3_layout(frame_id), t_s, (0, tuple(v)))
 
 
 @functools.lru_cache(maxsize=16)
@@ -635,21 +637,13 @@ def twist_layout(frame_id: str, covariance) -> tuple:
     return _twist_layout(frame_id, _key(covariance))
 
 
-def stamped_bytes(layout, t_s, *blocks) -> bytes:
-    """A fixed-layout message from its ``layout`` (template, offset of its first double:
-    :func:`frame_layout`, :func:`twist_layout`, :func:`vector3_layout`,
-    :func:`joint_state_layout`): the stamp of ``t_s`` and each (offset from the first
-    double, values) block of doubles written in; the bytes of the type's packer."""
-    return _stamped(layout, t_s, *blocks)
-
-
 def joint_state_bytes(t_s, names, positions) -> bytes:
     """Same bytes as ``serialize(joint_state(t_s, names, positions))`` (no velocities,
     no efforts, empty frame id). The layout (names, lengths, padding) is built once per
     name list and count: a run's /chute/state has 38 names, every output time."""
     positions = tuple(positions)
     layout = joint_state_layout(tuple(names), len(positions))
-    return _stamped(layout, t_s, *([(0, positions)] if positions else []))
+    return stamped_bytes(layout, t_s, *([(0, positions)] if positions else []))
 
 
 @functools.lru_cache(maxsize=32)
@@ -677,7 +671,6 @@ def joint_state_layout(names: tuple, count: int) -> tuple:
 # lengths, padding) is built once by the scalar packers above, and the stamps and doubles
 # of every message are written into a copy of it per row of a uint8 array. The results
 # equal the scalar packers' bytes (tests/test_messages.py checks it on random values).
-
 
 
 def stamps_ns(times_s) -> np.ndarray:
@@ -1074,7 +1067,7 @@ def imu_cov_bytes_many(ns, frame_id: str, angular_velocity, linear_acceleration,
     """:func:`imu_cov_bytes` row by row: rates and accelerations (n, 3), one pair of
     covariances (9 each) for all."""
     template, at = sensor_layout("imu_cov", frame_id, _key(angular_velocity_cov),
-                           _key(linear_acceleration_cov))
+                                 _key(linear_acceleration_cov))
     return _rows(template, np.asarray(ns, dtype=np.int64),
                  [(at + 8 * 13, angular_velocity), (at + 8 * 25, linear_acceleration)])
 

@@ -146,13 +146,7 @@ class Site:
     def geodetic(self, x_m, y_m, z_m):
         """(latitude deg, longitude deg, height above the ellipsoid m) of map points
         (:func:`geodetic_of_map`); arrays broadcast."""
-        x, y, z = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (x_m, y_m, z_m)))
-        shape = x.shape
-        lat, lon, h = _geodetic_rows(self.chart, *(np.ascontiguousarray(v).reshape(-1)
-                                                   for v in (x, y, z)))
-        if not shape:
-            return lat[0], lon[0], h[0]
-        return lat.reshape(shape), lon.reshape(shape), h.reshape(shape)
+        return G.over_points(_geodetic_rows, x_m, y_m, z_m, self.chart)
 
     def map_point(self, lat_deg, lon_deg, h_m):
         """Map (x, y, z), m, of geodetic points (the inverse of :meth:`geodetic`): the
