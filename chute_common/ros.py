@@ -30,9 +30,12 @@ from chute_common.errors import ConfigError
 
 __all__ = ["message_class", "qos_profile", "describe", "declare", "StopFlag",
            "SetParametersResult", "Parameter", "Waiter", "drain", "run_node", "PARAMETER",
-           "pose_from_cdr", "twist_from_cdr", "joint_state_from_cdr"]
+           "pose_from_cdr", "twist_from_cdr", "joint_state_from_cdr", "UNKNOWN_NODE"]
 
 PARAMETER = "ROS parameter"
+UNKNOWN_NODE = "_NODE_NAME_UNKNOWN_"
+"""The node name rmw gives an endpoint discovered before its node's name (which comes in
+the participant's ros_discovery_info, a few ms to ~0.1 s later): not yet any node's."""
 """The ``source`` of a :class:`ConfigError` about a node's parameter."""
 
 

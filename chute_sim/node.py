@@ -33,8 +33,8 @@ from rclpy.node import Node
 from chute_common import messages as M
 from chute_common.errors import EXIT_DEGRADED, EXIT_FAILED, EXIT_INTERRUPTED, ConfigError
 from chute_common.feed import DYNAMICS_TOPICS, writer_for
-from chute_common.ros import (PARAMETER, SetParametersResult, Waiter, declare, drain,
-                              message_class, qos_profile, run_node, twist_from_cdr)
+from chute_common.ros import (PARAMETER, UNKNOWN_NODE, SetParametersResult, Waiter, declare,
+                              drain, message_class, qos_profile, run_node, twist_from_cdr)
 
 from chute_sim.air_input import CANOPY, ENVIRONMENT_NODE, PAYLOAD, AirInput
 from chute_sim.outputs import write_summary
@@ -228,9 +228,11 @@ class DynamicsNode(Node):
                 self._source_lost = None
             self._env_present = bool(names)
             self._ever_source |= self._env_present
-            if names:
-                self.air.source = ("environment" if ENVIRONMENT_NODE in names
-                                   else f"wind node {', '.join(names)}")
+            # a publisher whose node's name has not arrived yet keeps the last source name
+            known = [n for n in names if n != UNKNOWN_NODE]
+            if known:
+                self.air.source = ("environment" if ENVIRONMENT_NODE in known
+                                   else f"wind node {', '.join(known)}")
             self._next_graph_check = now + 0.5
         return self._env_present, self._canopy_source
 

@@ -36,6 +36,7 @@ import time
 from pathlib import Path
 
 from chute_common.feed import DYNAMICS_TOPICS, ENVIRONMENT_TOPICS, reader_for
+from chute_common.ros import UNKNOWN_NODE
 from chute_sim.bag import BagWriter
 from chute_sim.topics import TOPICS
 
@@ -68,6 +69,21 @@ FEEDS = {"feed_path": ("feed", DYNAMICS_TOPICS, "dynamics", "chute_dynamics"),
 (and that node's ROS name)."""
 FEED_MEMORY = 100_000
 """Feed records of a topic kept to recognise their DDS copies (see RecorderNode._on_fed)."""
+UNNAMED_GRACE_S = 5.0
+"""How long a fed topic's publisher of no known node (``UNKNOWN_NODE``) is taken for one
+whose name has not arrived yet; after that it counts as another node's (a DDS program
+that announces no ROS name)."""
+
+
+def another_publisher(names, feed_node: str, unnamed_s: float) -> bool:
+    """Does a node other than ``feed_node`` publish a fed topic, by its publishers' node
+    ``names``? A publisher not yet named (``UNKNOWN_NODE``) is the feed node's until it
+    has stayed unnamed ``UNNAMED_GRACE_S`` (``unnamed_s``: for how long): taking the feed
+    node's own publisher for another's would have its messages delivered over DDS too,
+    every IMU sample and pose, and dropped here as copies (half a core in a launch)."""
+    return any(n != feed_node and (n != UNKNOWN_NODE or unnamed_s >= UNNAMED_GRACE_S)
+               for n in names)
+
 
 BATCH_S = 0.02          # the recorder wakes at most ~50 times a second
 GRAPH_SETTLE_S = 5.0    # without a scenario: topics without a message enter the bag after this
@@ -164,6 +180,7 @@ def main(args=None) -> int:
             self.fed = {t: node for name, (_, topics, _, node) in FEEDS.items()
                         if params[name] for t in topics}
             self.copies = {}                # fed topic heard over DDS -> Counter of feed bytes
+            self.unnamed = {}               # fed topic -> since when a publisher is unnamed
             fed = self.fed
             # the scenario first, so a burst taken at once (drain) starts with it
             for t in sorted(TOPICS.values(), key=lambda t: t.name != "/chute/scenario"):
@@ -357,11 +374,18 @@ def main(args=None) -> int:
             # with the one discovered first
             if self.scenario_seen or time.monotonic() - self.born > GRAPH_SETTLE_S:
                 self._register_published()
+            now = time.monotonic()
             for name, node in self.fed.items():
                 # another publisher than the feed's node on a fed topic: its messages come
                 # over DDS (with the feed node's copies, dropped in _on_fed)
-                if name not in self.copies and name not in self.skipped and any(
-                        i.node_name != node for i in self.get_publishers_info_by_topic(name)):
+                if name in self.copies or name in self.skipped:
+                    continue
+                names = [i.node_name for i in self.get_publishers_info_by_topic(name)]
+                if UNKNOWN_NODE in names:
+                    self.unnamed.setdefault(name, now)
+                else:
+                    self.unnamed.pop(name, None)
+                if another_publisher(names, node, now - self.unnamed.get(name, now)):
                     self._read_feeds()
                     self.copies[name] = collections.Counter()
                     self._subscribe(name, self.types[name], self.qos[name], self._on_fed)
@@ -393,7 +417,9 @@ def main(args=None) -> int:
             stats = self.params["stats_file"]
             if stats:
                 Path(stats).write_text(json.dumps({"messages": self.counts,
-                                                   "skipped_topics": self.skipped, **feed},
+                                                   "skipped_topics": self.skipped,
+                                                   "fed_topics_over_dds": sorted(self.copies),
+                                                   **feed},
                                                   indent=2))
 
     def loop(node, stop) -> int:

@@ -145,3 +145,20 @@ def test_a_writer_replacing_a_killed_one_goes_on_in_the_next_part(tmp_path):
     assert r.records == len(first) + len(second) + len(third)
     assert r.torn_bytes == 25 and r.problem is None
     assert r.parts == [str(path), f"{path}.1", f"{path}.2"]
+
+
+def test_the_recorder_takes_a_fed_topic_over_dds_only_for_another_named_node():
+    """A fed topic is subscribed over DDS too only for another node's publisher. rmw names
+    an endpoint's node _NODE_NAME_UNKNOWN_ until the node's name arrives; taking the feed
+    node's own publisher for another's had the recorder receive every pose and IMU sample
+    twice in about one launch in three (loop 1.4 against 1.0 s)."""
+    from chute_common.ros import UNKNOWN_NODE
+    from chute_sim.recorder import UNNAMED_GRACE_S, another_publisher
+    own = "chute_dynamics"
+    assert not another_publisher([own], own, 0.0)
+    assert not another_publisher([], own, 0.0)
+    assert another_publisher([own, "chute_attacker"], own, 0.0)
+    # not named yet: the feed node's, until it has stayed unnamed for the grace
+    assert not another_publisher([UNKNOWN_NODE], own, 0.0)
+    assert not another_publisher([own, UNKNOWN_NODE], own, 0.9 * UNNAMED_GRACE_S)
+    assert another_publisher([UNKNOWN_NODE], own, UNNAMED_GRACE_S)

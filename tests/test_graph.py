@@ -175,6 +175,9 @@ def test_launched_graph_publishes_every_topic_with_its_type(tmp_path):
     assert all(found[t][1] == published[t] for t in DYNAMICS_TOPICS), \
         {t: (found[t][1], published[t]) for t in DYNAMICS_TOPICS}
     assert not (tmp_path / "run" / "logs" / "dynamics.feed").exists()
+    # and only through it: no fed topic taken over DDS as well (the feed node's publisher
+    # not yet named in the graph was once taken for another node's)
+    assert stats["fed_topics_over_dds"] == []
     # and the environment's answers through its own: one of each topic per pose it was
     # sent, every one in the bag (the dynamics accepted both winds of every step)
     env = stats["environment_feed"]

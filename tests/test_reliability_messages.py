@@ -214,6 +214,8 @@ def test_the_recorder_keeps_every_message_and_skips_types_it_cannot_store(attack
     for topic in ("/chute/env/wind", "/chute/env/wind/canopy"):
         assert rec["messages"][topic] == 961 + sum(sent[topic].values()), topic
     assert rec["messages"]["/chute/odd"] == sent["/chute/odd"]["odd"]
+    # the attacker's wind topics, fed by the environment, taken over DDS too; no other
+    assert rec["fed_topics_over_dds"] == ["/chute/env/wind", "/chute/env/wind/canopy"]
     assert rec["skipped_topics"] == {t: ODD_TYPES[t] for t in ("/chute/goals", "/chute/stereo")}
     # and the dynamics' own topics arrive whole: what it published is what was recorded
     for topic, n in s["published"].items():
