@@ -330,7 +330,7 @@ def main(args=None) -> int:
                 ex.spin_once(timeout_sec=0.05)
             else:
                 node.waiter.wait(0.05 if node.feed is None else 0.02)
-                time.sleep(0.02)           # bursts, not single states (see the recorder)
+                stop.nap(0.02)             # bursts, not single states (see the recorder)
             drain(node.subs)
             node.read_feed()
         # what is still queued or in flight: the launcher stops the analysis once the

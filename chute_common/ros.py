@@ -153,15 +153,80 @@ def declare(node, name: str, default, description: str, *, lo=None, hi=None,
 
 
 class StopFlag:
-    """Turns SIGINT / SIGTERM into a flag the node's loop checks between steps."""
+    """Turns SIGINT / SIGTERM into a flag the node's loop checks between steps, and ends
+    the node's waits at once: a :class:`Waiter` and :meth:`nap` return when the signal
+    comes, not at their timeout (a launch stops its nodes one after the other, and each
+    waited out up to 50 ms of its loop's wait first).
+
+    Python runs a signal's handler in the main thread only once the C call it is in
+    returns, and a DDS wait set is not interrupted by a signal; so the signal's number
+    also goes down a pipe (``signal.set_wakeup_fd``) to a thread that raises the flag,
+    triggers the guard condition every Waiter waits on and wakes :meth:`nap`. One per
+    process (the signal handlers are the process's): the last made is ``StopFlag.current``.
+    """
+
+    current = None
 
     def __init__(self):
         self.signal = None
+        self._woken = threading.Event()
+        self._guards = []               # rclpy guard conditions, one per context
+        self._guard_contexts = []       # ... and their contexts
+        self._lock = threading.RLock()      # the handler may run inside guard(), same thread
+        read, write = os.pipe()
+        os.set_blocking(write, False)
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, self._handle)
+        signal.set_wakeup_fd(write, warn_on_full_buffer=False)
+        threading.Thread(target=self._watch, args=(read,), daemon=True,
+                         name="chute-stop").start()
+        StopFlag.current = self
 
     def _handle(self, signum, frame):
-        self.signal = signal.Signals(signum).name
+        self._raise(signum)
+
+    def _raise(self, signum) -> None:
+        if signum not in (signal.SIGINT, signal.SIGTERM):
+            return
+        if self.signal is None:
+            self.signal = signal.Signals(signum).name
+        self._woken.set()
+        with self._lock:
+            for guard in self._guards:
+                with contextlib.suppress(Exception):    # its context already shut down
+                    guard.trigger_guard_condition()
+
+    def _watch(self, fd: int) -> None:
+        while True:
+            try:
+                got = os.read(fd, 64)
+            except InterruptedError:
+                continue
+            except OSError:
+                return
+            if not got:
+                return
+            for signum in got:
+                self._raise(signum)
+
+    def guard(self, context):
+        """The guard condition of ``context`` that the stop triggers (made at first ask)."""
+        from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+        with self._lock:
+            for ctx, guard in zip(self._guard_contexts, self._guards):
+                if ctx is context:
+                    return guard
+            with context.handle:
+                guard = _rclpy.GuardCondition(context.handle)
+            self._guards.append(guard)
+            self._guard_contexts.append(context)
+            if self.signal is not None:         # asked after the stop: ready already
+                guard.trigger_guard_condition()
+            return guard
+
+    def nap(self, seconds: float) -> None:
+        """Sleep ``seconds``, or less if the stop comes."""
+        self._woken.wait(seconds)
 
     def __bool__(self) -> bool:
         return self.signal is not None
@@ -181,10 +246,15 @@ class Waiter:
         from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
         self.subs = list(subscriptions)
         self.context = node.context
-        self.wait_set = _rclpy.WaitSet(len(self.subs), 0, 0, 0, 0, 0, self.context.handle)
+        # the process's stop (StopFlag) ends a wait at once
+        stop = StopFlag.current
+        self.stop_guard = stop.guard(self.context) if stop is not None else None
+        self.wait_set = _rclpy.WaitSet(len(self.subs), int(self.stop_guard is not None),
+                                       0, 0, 0, 0, self.context.handle)
 
     def wait(self, timeout_s: float) -> None:
-        """Return when a message is ready or after ``timeout_s`` (wall) seconds."""
+        """Return when a message is ready, the process is stopped, or after
+        ``timeout_s`` (wall) seconds."""
         with contextlib.ExitStack() as stack:
             for sub in self.subs:
                 stack.enter_context(sub.handle)
@@ -192,6 +262,8 @@ class Waiter:
             self.wait_set.clear_entities()
             for sub in self.subs:
                 self.wait_set.add_subscription(sub.handle)
+            if self.stop_guard is not None:
+                self.wait_set.add_guard_condition(self.stop_guard)
             self.wait_set.wait(max(0, int(timeout_s * 1e9)))
 
 

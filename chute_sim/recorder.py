@@ -430,7 +430,7 @@ def main(args=None) -> int:
             node.wait(0.05)
             # take bursts, not single messages: every wake-up costs the graph's critical
             # path (dynamics <-> environment) CPU on a small machine; keep-all holds them
-            time.sleep(BATCH_S)
+            stop.nap(BATCH_S)
             node.drain()
             now = time.monotonic()
             if now >= next_own:             # the parameter services, now and then

@@ -126,3 +126,41 @@ run_node('hang', Node, lambda node, stop: 7)
     assert proc.returncode == 7
     assert (tmp_path / "closed").read_text() == "yes"
     assert TEARDOWN_S <= took < TEARDOWN_S + 20.0     # the start-up (rclpy import) included
+
+
+def test_a_stop_signal_ends_a_nodes_wait_and_nap_at_once(tmp_path):
+    """SIGTERM ends a Waiter's wait (a DDS wait set, which a signal does not interrupt)
+    and StopFlag.nap at once, not at their timeout: the launcher stops its nodes one
+    after the other, each having waited out its loop's wait first. Here each waits 30 s
+    for a message that never comes, and the signal comes 0.3 s into it."""
+    import json
+    import os
+    import subprocess
+    import sys
+    code = """
+import json, os, signal, sys, threading, time
+import rclpy
+from rclpy.signals import SignalHandlerOptions
+from std_msgs.msg import String
+from chute_common.ros import StopFlag, Waiter, qos_profile
+stop = StopFlag()
+rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+node = rclpy.create_node("chute_wait_test")
+sub = node.create_subscription(String, "/chute/nobody", lambda m: None, qos_profile("reliable"))
+waiter = Waiter(node, [sub])
+wait = waiter.wait if sys.argv[1] == "wait" else stop.nap
+threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGTERM)).start()
+t0 = time.monotonic()
+wait(30.0)
+print(json.dumps([time.monotonic() - t0, stop.signal]))
+os._exit(0)
+"""
+    env = dict(os.environ, ROS_DOMAIN_ID="198", ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    for what in ("wait", "nap"):
+        proc = subprocess.run([sys.executable, "-c", code, what], env=env, timeout=120,
+                              capture_output=True, text=True)
+        assert proc.returncode == 0, proc.stderr
+        took, name = json.loads(proc.stdout)
+        assert name == "SIGTERM", what
+        # 0.3 s to the signal; without the wake-up each would last its 30 s
+        assert 0.25 <= took < 10.0, (what, took)
