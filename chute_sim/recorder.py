@@ -51,6 +51,13 @@ PARAMETERS = {
                                    "for it)."),
     "stats_file": dict(default="", read_only=True,
                        description="Write message counts here when closing."),
+    "stop_quiet_s": dict(default=0.1, lo=0.0, hi=5.0, read_only=True,
+                         description="After SIGINT/SIGTERM, keep taking messages until "
+                                     "none came for this long (s; at most 5 s in all); "
+                                     "chute launch gives 0: it stops the recorder once "
+                                     "every other node of its graph has ended, its "
+                                     "messages acknowledged, so one last take holds "
+                                     "them all."),
     "feed_path": dict(default="", read_only=True,
                       description="Take the dynamics' feed topics (chute_common.feed."
                                   "DYNAMICS_TOPICS) from this file, which the dynamics node "
@@ -439,11 +446,13 @@ def main(args=None) -> int:
             if now >= next_tick:            # flush, topics that appeared
                 node._tick()
                 next_tick = now + 0.5
-        # take what is still queued or in flight before closing: the launcher stops the
-        # recorder last, once every other node of the graph has its messages
-        # acknowledged, so they are all queued here; stop after 0.1 s without a message
-        # (at most 5 s, well inside the launcher's stop timeout)
-        end, quiet = time.monotonic() + 5.0, time.monotonic() + 0.1
+        # take what is still queued or in flight before closing; stop after stop_quiet_s
+        # without a message (at most 5 s, well inside the launcher's stop timeout). The
+        # launcher stops the recorder last, once every other node of the graph has its
+        # messages acknowledged and has ended: they are all queued here, and it gives 0
+        node.drain()
+        quiet_s = node.params["stop_quiet_s"]
+        end, quiet = time.monotonic() + 5.0, time.monotonic() + quiet_s
         taken = sum(node.counts.values())
         while time.monotonic() < min(end, quiet):
             node.wait(0.01)

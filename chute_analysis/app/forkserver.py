@@ -18,13 +18,13 @@ node it forked has ended. Killed, it takes its nodes down: each gets SIGTERM (Li
 """
 from __future__ import annotations
 
+import contextlib
 import importlib
 import json
 import os
 import select
 import signal
 import sys
-import time
 import traceback
 
 __all__ = ["main", "PRELOAD"]
@@ -110,6 +110,7 @@ def _child(cmd: dict) -> None:
     """In the forked child: become the node ``cmd`` names, then end the process."""
     code = 1
     try:
+        signal.set_wakeup_fd(-1)        # the server's pipe is not the node's
         os.setsid()
         _death_signal(os.getppid())
         signal.signal(signal.SIGINT, signal.SIG_IGN)      # the node installs its own
@@ -142,11 +143,22 @@ def main(argv=None) -> int:
     signal.signal(signal.SIGINT, signal.SIG_IGN)          # the launcher stops the nodes
     _death_signal(parent)
     preload(argv[0] if argv else None)
+    # a node's end wakes the loop at once (SIGCHLD down a pipe), where a poll every 20 ms
+    # made the launcher wait up to that long for each node it stops in turn
+    woken, wake = os.pipe()
+    for fd in (woken, wake):
+        os.set_blocking(fd, False)
+    signal.signal(signal.SIGCHLD, lambda signum, frame: None)
+    signal.set_wakeup_fd(wake, warn_on_full_buffer=False)
     _say({"ready": True})
     children: dict[int, str] = {}
     open_input = True
     while open_input or children:
-        if open_input and select.select([sys.stdin], [], [], 0.02)[0]:
+        ready = select.select([sys.stdin, woken] if open_input else [woken], [], [], 1.0)[0]
+        if woken in ready:
+            with contextlib.suppress(BlockingIOError):
+                os.read(woken, 4096)
+        if open_input and sys.stdin in ready:
             line = sys.stdin.readline()
             if not line:
                 open_input = False
@@ -161,8 +173,6 @@ def main(argv=None) -> int:
                     os.close(cmd["stdout_fd"])
                 children[pid] = cmd["role"]
                 _say({"role": cmd["role"], "pid": pid})
-        elif not open_input:
-            time.sleep(0.02)
         while children:
             pid, status = os.waitpid(-1, os.WNOHANG)
             if pid == 0:

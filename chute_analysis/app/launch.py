@@ -501,7 +501,11 @@ def launch(case, out, *, mode="lockstep", rtf=None, domain_id=None, env=True,
         # the bag writer (~1.4 s of CPU) beside the server's preload on a 2-core machine
         server.wait_ready()
         marks["forkserver_ready"] = time.monotonic()
+        # stopped last, when every other node of the graph has ended: nothing more can
+        # come, unless from the nodes it waits for, which are not the launch's to stop
+        quiet = 0.1 if any(wait_for) else 0.0
         fork("recorder", {"bag_path": str(work / "bag"), "storage": storage,
+                          "stop_quiet_s": quiet,
                           "ready_file": str(ready), "stats_file": str(logs / "recorder.json"),
                           "feed_path": str(feed),
                           "environment_feed_path": str(env_feed) if env else ""})
