@@ -163,10 +163,11 @@ _arraymath_without_scipy_linalg()
 _noticed = False
 
 
-def notice_compiling(*kernels, estimate_s: float = 25.0) -> bool:
+def notice_compiling(*kernels, estimate_s: float = 40.0) -> bool:
     """Say once on stderr that the kernels are being compiled, when any of ``kernels`` has
     no cache yet (the first run after an install or a change of the sources); returns
-    whether it said so."""
+    whether it said so. ``estimate_s``: the cold start ``bench/run.py`` measures on the
+    project's 2-core machine (37.5-47.5 s; the notice said 25 s until 0.2)."""
     global _noticed
     if DISABLED or _noticed:
         return False
