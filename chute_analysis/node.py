@@ -127,7 +127,8 @@ def main(args=None) -> int:
             self.params = {name: declare(self, name, **spec) for name, spec in PARAMETERS.items()}
             # the states from the dynamics' feed file, not over DDS (chute launch): one
             # remote delivery less every output time, in the dynamics' step loop
-            self.feed = reader_for(PARAMETER, "feed_path", self.params["feed_path"])
+            self.feed = reader_for(PARAMETER, "feed_path", self.params["feed_path"],
+                                   topics=("/chute/state",))
             self._feed_refused = False
             self.scenario = self.model = self.times = None
             # DDS entities first: discovery runs while the scenario and the model load

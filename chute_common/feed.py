@@ -112,8 +112,11 @@ class FeedReader:
     those of its next parts (``path.1``, ...: a writer that replaced a killed one). A part
     is done once the next one exists; a record still torn there is dropped and counted."""
 
-    def __init__(self, path):
+    def __init__(self, path, topics=None):
         self.path = str(path)
+        # the indices of the topics returned (None: all); the others are skipped unread
+        # (the analysis takes 1 record in 17 of the dynamics' feed)
+        self._keep = None if topics is None else frozenset(FEED_TOPICS.index(t) for t in topics)
         self.part = 0                   # the part being read
         self._fh = None
         self._rest = b""
@@ -124,7 +127,7 @@ class FeedReader:
 
     def read(self) -> list:
         """[(topic, bytes)] of the whole records written since the last call (none while
-        the file does not exist yet)."""
+        the file does not exist yet), of the reader's ``topics`` if it was given some."""
         out = self._read_part()
         # a next part: this one's writer is gone; read what it left, then go on there
         while self.problem is None and os.path.exists(part_path(self.path, self.part + 1)):
@@ -161,18 +164,22 @@ class FeedReader:
             self._header, at = True, len(MAGIC)
         out = []
         n = len(data)
+        keep = self._keep
+        whole = 0
         while at + _RECORD.size <= n:
             i, size = _RECORD.unpack_from(data, at)
             if i >= len(FEED_TOPICS):
-                self.problem = f"record {self.records + len(out)} names topic index {i}"
+                self.problem = f"record {self.records + whole} names topic index {i}"
                 break
             end = at + _RECORD.size + size
             if end > n:
                 break
-            out.append((FEED_TOPICS[i], data[at + _RECORD.size:end]))
+            if keep is None or i in keep:
+                out.append((FEED_TOPICS[i], data[at + _RECORD.size:end]))
+            whole += 1
             at = end
         self._rest = data[at:]
-        self.records += len(out)
+        self.records += whole
         return out
 
     @property
@@ -204,12 +211,12 @@ def writer_for(source: str, key: str, path: str, next_part: bool = False) -> Fee
                           f"a new file in an existing folder: {exc.strerror}") from None
 
 
-def reader_for(source: str, key: str, path: str) -> FeedReader | None:
-    """The :class:`FeedReader` of a node's parameter ``key`` = ``path`` (None for ``""``);
-    a path in a folder that does not exist is a ConfigError naming ``source`` and ``key``
-    (the file itself may appear later)."""
+def reader_for(source: str, key: str, path: str, topics=None) -> FeedReader | None:
+    """The :class:`FeedReader` of a node's parameter ``key`` = ``path`` (None for ``""``),
+    of ``topics`` only if given; a path in a folder that does not exist is a ConfigError
+    naming ``source`` and ``key`` (the file itself may appear later)."""
     if not path:
         return None
     if not os.path.isdir(os.path.dirname(os.path.abspath(path))):
         raise ConfigError(source, key, path, "a file in an existing folder")
-    return FeedReader(path)
+    return FeedReader(path, topics)

@@ -15,11 +15,13 @@ def _messages(rng, n):
     return [(rng.choice(FEED_TOPICS), rng.randbytes(rng.randrange(0, 900))) for _ in range(n)]
 
 
-def test_records_come_back_in_order_whatever_the_reads_catch(tmp_path):
+@pytest.mark.parametrize("keep", [None, ("/chute/state",), ("/chute/payload/imu", "/clock")])
+def test_records_come_back_in_order_whatever_the_reads_catch(tmp_path, keep):
     """Messages written in bursts (one write per burst, as the dynamics does each air
     sample) and read while they are being written: the same topics and bytes in the same
     order, none twice. The reader is handed the file in arbitrary slices (a read may end
-    inside a record's header or payload)."""
+    inside a record's header or payload). A reader of some topics (``keep``: the analysis
+    takes /chute/state) gets those records alone, and counts every record."""
     rng = random.Random(7)
     msgs = _messages(rng, 600)
     path = tmp_path / "dynamics.feed"
@@ -35,7 +37,7 @@ def test_records_come_back_in_order_whatever_the_reads_catch(tmp_path):
     # replay the file into a second path in random slices, reading after each one
     mirror = tmp_path / "mirror.feed"
     mirror.write_bytes(b"")
-    r = FeedReader(mirror)
+    r = FeedReader(mirror, keep)
     got, at = [], 0
     with open(mirror, "ab") as out:
         while at < len(whole):
@@ -44,7 +46,9 @@ def test_records_come_back_in_order_whatever_the_reads_catch(tmp_path):
             out.flush()
             at += k
             got += r.read()
-    assert got == msgs and r.records == len(msgs) and r.torn_bytes == 0 and r.problem is None
+    wanted = [m for m in msgs if keep is None or m[0] in keep]
+    assert keep is None or 0 < len(wanted) < len(msgs) / 4
+    assert got == wanted and r.records == len(msgs) and r.torn_bytes == 0 and r.problem is None
 
 
 def test_a_torn_last_record_is_held_back_and_counted(tmp_path):
