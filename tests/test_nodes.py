@@ -190,6 +190,8 @@ def run_node_process(module: str, params: list, env: dict, timeout=90):
     ("chute_analysis.node", ["mode:=quick"], "mode = 'quick' (must be one of"),
     ("chute_sim.recorder", ["storage:=zip", "bag_path:=/tmp/never_made_bag"],
      "storage = 'zip' (must be one of mcap, sqlite3)"),
+    ("chute_sim.recorder", ["stop_quiet_s:=9.0", "bag_path:=/tmp/never_made_bag"],
+     "stop_quiet_s = 9.0 (must be in [0, 5])"),
     ("chute_sim.node", ["feed_path:=/no_such_folder/dynamics.feed"],
      "feed_path = '/no_such_folder/dynamics.feed' (a new file in an existing folder: "
      "No such file or directory)"),
