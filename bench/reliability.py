@@ -230,7 +230,9 @@ whole.
   recorder stopped draining after a fixed 0.5 s. Now the last diagnostics come before the
   wait, a dynamics stopped early first waits (at most 5 s) for its listeners, and the
   recorder drains until 0.3 s (now 0.1 s, once every other node has its messages
-  acknowledged) pass without a message.
+  acknowledged) pass without a message; in `chute launch`, which stops the recorder
+  once every other node has ended with its messages acknowledged, it takes what is
+  queued once (`stop_quiet_s` 0; 0.1 s with `--wait-for`).
 - **The analysis node reused its name index for a state with the same number of names**
   in another order; it compares the names now.
 - **A launcher killed with SIGKILL left its nodes running forever** (the recorder with
