@@ -495,6 +495,10 @@ _ZERO9 = (0.0,) * 9
 _ZERO36 = (0.0,) * 36
 
 
+_PADS = (b"", b"\0", b"\0\0", b"\0\0\0")
+_U32 = struct.Struct("<I").pack
+
+
 class _Cdr:
     __slots__ = ("parts", "n")
 
@@ -515,6 +519,18 @@ class _Cdr:
     def string(self, b: bytes) -> None:
         self.align(4)
         self.raw(struct.pack("<I", len(b) + 1) + b + b"\0")
+
+    def strings(self, texts) -> None:
+        """CDR strings (str) one after another, each aligned to 4: :meth:`string` of
+        each, inlined (a mode table's DiagnosticArray has ~700 of them)."""
+        parts, n = self.parts, self.n
+        for text in texts:
+            b = text.encode()
+            pad = -n % 4
+            size = len(b) + 1
+            parts.append(_PADS[pad] + _U32(size) + b + b"\0")
+            n += pad + 4 + size
+        self.n = n
 
     def header(self, t_s: float, frame: bytes) -> None:
         sec, nsec = divmod(to_ns(t_s), _NS_PER_S)
@@ -861,12 +877,10 @@ def diagnostic_array_bytes(t_s: float, statuses: Iterable[tuple]) -> bytes:
         for text in (name, message, hardware_id):
             if not isinstance(text, str):
                 raise TypeError(f"diagnostic status {name!r}: {text!r} (must be a str)")
-            c.string(text.encode())
+        c.strings((name, message, hardware_id))
         c.align(4)
         c.raw(struct.pack("<I", len(pairs)))
-        for key, value in pairs:
-            c.string(key.encode())
-            c.string(value.encode())
+        c.strings([text for pair in pairs for text in pair])
     return c.done()
 
 
