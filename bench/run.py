@@ -24,6 +24,10 @@ tree):
    seconds) and a run right after it.
 
 The machine may be shared: the numbers are medians, and the spread (min-max) is printed.
+Its speed also varies with the minute (about twofold on the project's machine): a fixed
+Python loop of 3 million additions, timed in CPU seconds before the measurements, before
+the launches and after them, says which phase each figure was taken in (0.26-0.29 s in
+this machine's fast phase, 0.45 s and more in its slow one).
 
     python bench/run.py [--repeats 5] [--cold-repeats 1] [--skip-graph] [--json FILE]
 """
@@ -185,6 +189,22 @@ def row(what, old, new, target, ok=None):
     return f"| {what} | {old} | {new}{mark} | {target} |"
 
 
+_SPEED_CHECK = """
+import time
+t = time.process_time(); s = 0
+for i in range(3_000_000): s += i
+print(time.process_time() - t)
+"""
+
+
+def speed_check() -> float:
+    """CPU seconds of a module-level Python loop of 3 million additions in a fresh
+    interpreter (the check the README's phases are stated in): the machine's phase."""
+    out = subprocess.run([sys.executable, "-c", _SPEED_CHECK], capture_output=True,
+                         text=True, check=True).stdout
+    return float(out)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
@@ -194,7 +214,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     r = args.repeats
     base = BASELINE
-    res = {"repeats": r}
+    res = {"repeats": r, "speed_check_s": {"start": speed_check()}}
     res["batch"] = batch("main_vertical_wind", r)
     res["elastic"] = elastic_ratio(r)
     res["linearization"] = linearization(r)
@@ -206,10 +226,12 @@ def main(argv=None) -> int:
     res["simulate_bag"] = command(out, r)
     res["simulate_no_bag"] = command(out + ["--no-bag"], r)
     if not args.skip_graph:
-        res["launch"] = command(["launch", case, "--out", "{tmp}/run", "--quiet"],
-                                max(1, r - 2))
+        res["speed_check_s"]["before_launches"] = speed_check()
+        res["launch"] = command(["launch", case, "--out", "{tmp}/run", "--quiet"], r)
+        res["speed_check_s"]["after_launches"] = speed_check()
         res["realtime_drift"] = realtime_drift(1)
     res["start"] = cold_and_warm(args.cold_repeats)
+    res["speed_check_s"]["end"] = speed_check()
 
     b, b0 = res["batch"], base["run_main_vertical_wind"]
     bag, nobag = res["simulate_bag"], res["simulate_no_bag"]
@@ -270,6 +292,8 @@ def main(argv=None) -> int:
     lines.append(row("... warm start (right after)", f"{nobag0['wall_s']:.2f} s",
                      f"{st['warm_s']:.2f} s", "-"))
     print("\n".join(lines))
+    print("\nspeed check (3 million Python additions, CPU s): " + ", ".join(
+        f"{k.replace('_', ' ')} {v:.2f}" for k, v in res["speed_check_s"].items()))
     if st["notice"]:
         print(f"\nfirst run's notice: {st['notice']}")
     if args.json:
