@@ -517,15 +517,17 @@ class _Cdr:
         self.n += len(b)
 
     def string(self, b: bytes) -> None:
-        self.align(4)
-        self.raw(struct.pack("<I", len(b) + 1) + b + b"\0")
+        self.encoded_strings((b,))
 
     def strings(self, texts) -> None:
-        """CDR strings (str) one after another, each aligned to 4: :meth:`string` of
-        each, inlined (a mode table's DiagnosticArray has ~700 of them)."""
+        """CDR strings of ``texts`` (str), one after another."""
+        self.encoded_strings([text.encode() for text in texts])
+
+    def encoded_strings(self, encoded) -> None:
+        """CDR strings (UTF-8 bytes) one after another, each aligned to 4, in one loop (a
+        mode table's DiagnosticArray has ~700 of them)."""
         parts, n = self.parts, self.n
-        for text in texts:
-            b = text.encode()
+        for b in encoded:
             pad = -n % 4
             size = len(b) + 1
             parts.append(_PADS[pad] + _U32(size) + b + b"\0")

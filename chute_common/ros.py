@@ -170,8 +170,7 @@ class StopFlag:
     def __init__(self):
         self.signal = None
         self._woken = threading.Event()
-        self._guards = []               # rclpy guard conditions, one per context
-        self._guard_contexts = []       # ... and their contexts
+        self._guards = {}               # context -> its rclpy guard condition
         self._lock = threading.RLock()      # the handler may run inside guard(), same thread
         read, write = os.pipe()
         os.set_blocking(write, False)
@@ -192,7 +191,7 @@ class StopFlag:
             self.signal = signal.Signals(signum).name
         self._woken.set()
         with self._lock:
-            for guard in self._guards:
+            for guard in self._guards.values():
                 with contextlib.suppress(Exception):    # its context already shut down
                     guard.trigger_guard_condition()
 
@@ -213,15 +212,12 @@ class StopFlag:
         """The guard condition of ``context`` that the stop triggers (made at first ask)."""
         from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
         with self._lock:
-            for ctx, guard in zip(self._guard_contexts, self._guards):
-                if ctx is context:
-                    return guard
-            with context.handle:
-                guard = _rclpy.GuardCondition(context.handle)
-            self._guards.append(guard)
-            self._guard_contexts.append(context)
-            if self.signal is not None:         # asked after the stop: ready already
-                guard.trigger_guard_condition()
+            guard = self._guards.get(context)
+            if guard is None:
+                with context.handle:
+                    guard = self._guards[context] = _rclpy.GuardCondition(context.handle)
+                if self.signal is not None:     # asked after the stop: ready already
+                    guard.trigger_guard_condition()
             return guard
 
     def nap(self, seconds: float) -> None:
