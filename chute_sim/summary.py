@@ -209,10 +209,13 @@ SUMMARY = (
         _LAUNCH),
     Key("launch.view_port", "1", "launch", "", "", "--view: the live view's port on "
         "127.0.0.1 (chute view); null without a view", _LAUNCH),
+    Key("launch.view_wait_s", "s", "launch", "", "", "--view-wait: how long the launch "
+        "would hold the nodes for a Foxglove client; null without", _LAUNCH),
     Key("ros_domain_id", "1", "launch", "", "", "the ROS_DOMAIN_ID the graph ran on", _LAUNCH),
     Key("launch_wall_time_s", "s", "launch", "", "", "wall time of the whole launch", _LAUNCH),
     Key("launch_timing_s.*", "s", "launch", "", "the launcher's start",
-        "wall time at which each stage ended: scenario_checked, forkserver_ready, nodes_started, dynamics_built, "
+        "wall time at which each stage ended: scenario_checked, forkserver_ready, view_ready "
+        "and view_client (with --view, --view-wait), nodes_started, dynamics_built, "
         "run_started, run_ended, dynamics_exited, environment_analysis_stopped, "
         "recorder_stopped",
         _LAUNCH),

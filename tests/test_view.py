@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import socket
 import subprocess
 import sys
@@ -23,6 +24,7 @@ import pytest
 pytest.importorskip("foxglove")
 
 from chute_common import messages as M  # noqa: E402
+from chute_common.errors import EXIT_FAILED  # noqa: E402
 from chute_analysis.app.view import LiveView, SceneBuilder, Geometry, play_bag  # noqa: E402
 from chute_sim.transforms import frames_of  # noqa: E402
 
@@ -63,7 +65,13 @@ def test_client_decodes_transforms_and_scene_of_a_played_bag(short_bag):
     view = LiveView(port=0)
     port = view.port
     client = Client("127.0.0.1", port)
-    player = threading.Thread(target=play_bag, args=(view, short_bag, 4.0))
+    wall = []
+
+    def play():
+        t0 = time.monotonic()
+        play_bag(view, short_bag, 4.0)
+        wall.append(time.monotonic() - t0)
+    player = threading.Thread(target=play)
     try:
         # /tf is advertised from the start; the scene once the scenario has arrived
         chans = client.wait_for_topics(["/tf"])
@@ -79,8 +87,13 @@ def test_client_decodes_transforms_and_scene_of_a_played_bag(short_bag):
         player.join()
         view.close()
     # every state's transforms arrived (the bag has 65: 4 s at 16 Hz and the last)
-    # (the scene at most 30 times a wall second: the bag plays 4 s in 1 s)
-    assert len(got["/tf"]) == len(states) == 65 and len(got["/chute/scene"]) > 15
+    assert len(got["/tf"]) == len(states) == 65
+    # the scene at most 30 times a wall second, at a /tf: the bag plays 4 s in ~1 s, a
+    # /tf every 15.6 ms, a scene every third (~21; 15 seen with the machine busy, when
+    # the client subscribed late), and still coming in the last second of the flight
+    scenes = got["/chute/scene"]
+    assert 5 <= len(scenes) <= 30 * wall[0] + 1, (len(scenes), wall)
+    assert scenes[-1][0] >= 3_000_000_000
     # transforms: map -> canopy, payload, confluence at each state's stamp, the model's
     l1 = doc["derived"]["canopy_cp_from_confluence_m"]
     t_ns, data = got["/tf"][-1]
@@ -171,6 +184,43 @@ def test_a_malformed_message_does_not_stop_the_view():
         view.close()
 
 
+def test_a_burst_of_messages_keeps_the_client_connected():
+    """A lockstep run feeds the view ~1,400 messages in 0.15 s, a bag at --rate 0 faster
+    still. The server's time goes through the SDK's control queue, 1,024 deep, whose
+    overflow disconnects the client (1,500 broadcasts in a loop did): it is sent at most
+    every TIME_PERIOD_S, and the client stays connected to the burst's last message."""
+    from chute_analysis.app.view import TIME_PERIOD_S
+    force = "/chute/riser/force"
+    view = LiveView(port=0, topics=[(force, "geometry_msgs/msg/WrenchStamped")])
+    client = Client("127.0.0.1", view.port, timeout=2.0)
+    try:
+        chans = client.wait_for_topics([force])
+        client.subscribe([chans[force]])
+        time.sleep(0.3)                    # the subscription reaches the server
+        n = 3000
+        t0 = time.monotonic()
+        for i in range(n):
+            view.feed(force, "geometry_msgs/msg/WrenchStamped", i * 1_000_000,
+                      M.wrench_stamped_bytes(i * 1e-3, "payload", (0.0, 0.0, 1.0 + i),
+                                             (0.0, 0.0, 0.0)))
+        elapsed = time.monotonic() - t0
+        data, times = [], 0
+        try:
+            while True:
+                kind, frame = client.receive()
+                if kind == "binary" and frame[0] == 0x01:
+                    data.append(int.from_bytes(frame[5:13], "little"))
+                elif kind == "binary" and frame[0] == 0x02:
+                    times += 1
+        except TimeoutError:               # 2 s of silence: the burst has all come
+            pass
+    finally:
+        client.close()
+        view.close()
+    assert data and data[-1] == (n - 1) * 1_000_000     # connected to the end
+    assert 1 <= times <= elapsed / TIME_PERIOD_S + 2, (times, elapsed)
+
+
 def test_a_busy_port_is_one_line_and_exit_2():
     from chute_common.errors import UserError
     with socket.socket() as s:
@@ -183,9 +233,15 @@ def test_a_busy_port_is_one_line_and_exit_2():
 @pytest.mark.slow
 @pytest.mark.ros
 def test_client_follows_a_lockstep_launch_and_the_port_is_released(tmp_path):
-    """chute launch --view: a client connects while the graph starts, subscribes, and
-    decodes transforms and scenes of the lockstep run; the run ends cleanly (exit 0, the
-    view's too) and the port is free again."""
+    """chute launch --view-wait: the run starts once a client has subscribed, and the
+    client decodes transforms and scenes of the lockstep run from its first step to its
+    last; the run ends cleanly (exit 0, the view's too) and the port is free again.
+
+    Guards what a 6-s run over in ~0.15 s of wall time exposed in the view: it subscribed
+    to each topic only as discovery named it (over 0.5 s), took one message per pass of
+    its loop, and made its channels after its server was up (a client that connected in
+    between was refused its /tf subscription, "Unknown channel ID")."""
+    from chute_analysis.app.play import load_bag
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
@@ -194,7 +250,7 @@ def test_client_follows_a_lockstep_launch_and_the_port_is_released(tmp_path):
                     "integration: {t_max_s: 6.0}\n")
     proc = subprocess.Popen([sys.executable, "-m", "chute_analysis.app.cli", "launch", str(case),
                              "--out", str(tmp_path / "run"), "--quiet", "--no-analysis",
-                             "--view", "--view-port", str(port)],
+                             "--view-wait", "120", "--view-port", str(port)],
                             cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     client, deadline = None, time.monotonic() + 120.0
     while client is None and time.monotonic() < deadline and proc.poll() is None:
@@ -215,7 +271,18 @@ def test_client_follows_a_lockstep_launch_and_the_port_is_released(tmp_path):
         client.close()
     out, err = proc.communicate(timeout=120)
     assert proc.returncode == 0, err
+    assert "waiting up to 120 s for a Foxglove client on ws://127.0.0.1:" in err
     assert got["/tf"] and got["/chute/scene"]
+    # the bag's /tf is the recorder's, one per /chute/state (97 at 62.5 ms); the view
+    # builds its own the same way from the states it gets best effort. Measured with both
+    # cores busy: 80-97 of them, from the first or second state to the last. Before the
+    # mends: none (the refused subscription) or one (a view that subscribed late, or
+    # that took a message per pass)
+    topics, msgs = load_bag(tmp_path / "run")
+    bag_tf = [t for t, name, _ in msgs if name == "/tf"]
+    seen = [t for t, _ in got["/tf"]]
+    assert seen[0] <= 1e9 and seen[-1] >= bag_tf[-1] - 1e9, (seen[:1], seen[-1:], bag_tf[-1])
+    assert len(seen) >= 0.5 * len(bag_tf), (len(seen), len(bag_tf))
     tf = M.deserialize(got["/tf"][-1][1], "tf2_msgs/msg/TFMessage")
     assert [x.child_frame_id for x in tf.transforms] == ["canopy", "payload", "confluence"]
     # the payload frame's height is the run's altitude at that stamp: between the start
@@ -227,5 +294,31 @@ def test_client_follows_a_lockstep_launch_and_the_port_is_released(tmp_path):
     assert {"canopy", "payload", "rigging"} <= {e["id"] for e in update["entities"]}
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["status"] == "complete" and summary["node_exit_codes"]["view"] == 0
-    assert summary["launch"]["view_port"] == port
+    assert summary["launch"]["view_port"] == port and summary["launch"]["view_wait_s"] == 120
+    timing = summary["launch_timing_s"]
+    assert timing["view_ready"] <= timing["view_client"] <= timing["run_started"]
     assert port_is_free(port)
+
+
+@pytest.mark.slow
+@pytest.mark.ros
+def test_a_launch_no_client_joins_fails_naming_the_wait(tmp_path):
+    """--view-wait with no client: the launch fails after the wait (exit 3, status
+    failed, the message names the URL and the option), no node has run, the bag exists."""
+    case = tmp_path / "case.yaml"
+    case.write_text(f"base: {ROOT / 'config/cases/main_pendulum.yaml'}\n"
+                    "integration: {t_max_s: 2.0}\n")
+    t0 = time.monotonic()
+    proc = subprocess.run([sys.executable, "-m", "chute_analysis.app.cli", "launch", str(case),
+                           "--out", str(tmp_path / "run"), "--quiet", "--no-analysis",
+                           "--view-wait", "1.5", "--view-port", "0"],
+                          cwd=ROOT, capture_output=True, text=True, timeout=180)
+    assert proc.returncode == EXIT_FAILED, proc.stderr
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary["status"] == "failed"
+    assert re.search(r"no Foxglove client subscribed to the view on ws://127\.0\.0\.1:\d+ "
+                     r"within 1\.5 s \(--view-wait\)", summary["message"]), summary["message"]
+    timing = summary["launch_timing_s"]
+    assert "run_started" not in timing and "dynamics" not in summary["node_exit_codes"]
+    assert (tmp_path / "run" / "bag" / "metadata.yaml").exists()     # the recorder's, empty
+    assert time.monotonic() - t0 >= 1.5

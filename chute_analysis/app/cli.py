@@ -141,7 +141,9 @@ def cmd_launch(args) -> int:
                   overwrite=args.overwrite, progress=None if args.quiet else _launch_progress(),
                   wait_for=args.wait_for, allow_missing=args.allow_missing,
                   wait_timeout_s=args.wait_timeout,
-                  view_port=args.view_port if args.view else None)
+                  view_port=(args.view_port if args.view or args.view_wait is not None
+                             else None),
+                  view_wait_s=args.view_wait)
     if not args.quiet:
         sys.stderr.write("\n")
     import json
@@ -459,6 +461,11 @@ def build_parser() -> argparse.ArgumentParser:
                     help="also serve the run live to Foxglove (chute view) on 127.0.0.1")
     la.add_argument("--view-port", type=int, default=8765, metavar="PORT",
                     help="the view's port (default 8765)")
+    la.add_argument("--view-wait", type=float, default=None, metavar="S",
+                    help="hold the run's start until a Foxglove client has subscribed to "
+                         "the view, at most S s (up to 3600; then the launch fails); implies "
+                         "--view. A lockstep run is over in seconds: this lets you connect "
+                         "first")
     la.add_argument("--storage", choices=("mcap", "sqlite3"), default="mcap")
     la.add_argument("--overwrite", action="store_true", help="replace an existing DIR")
     la.add_argument("--quiet", action="store_true", help="no progress line")
@@ -571,7 +578,12 @@ def build_parser() -> argparse.ArgumentParser:
     vw.add_argument("--hold", action="store_true",
                     help="keep serving after the bag has played, until Ctrl-C")
     vw.add_argument("--ready-file", default=None, metavar="FILE",
-                    help="write the port here once serving (for scripts and the launcher)")
+                    help="write the port here once serving (following a graph: once "
+                         "subscribed to every topic of the contract), for scripts and the "
+                         "launcher")
+    vw.add_argument("--client-file", default=None, metavar="FILE",
+                    help="write the topic here when a client first subscribes to a channel "
+                         "(for scripts and chute launch --view-wait)")
     vw.set_defaults(func=cmd_view)
 
     dm = sub.add_parser(

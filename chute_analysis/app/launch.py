@@ -403,12 +403,14 @@ class _ForkServer:
 def launch(case, out, *, mode="lockstep", rtf=None, domain_id=None, env=True,
            analysis=True, storage="mcap", discovery="LOCALHOST", overwrite=False,
            progress=None, wait_for=(), allow_missing=False, wait_timeout_s=30.0,
-           notice=None, view_port=None) -> int:
+           notice=None, view_port=None, view_wait_s=None) -> int:
     """Run ``case`` through the node graph into ``out``; returns the exit status.
 
     ``notice(line)`` is told the domain id and where the logs are (default: stderr).
     ``view_port``: also start ``chute view`` on 127.0.0.1 at that port (0: any free one;
-    the port is in logs/view.ready), which the run waits for like the other listeners.
+    the port is in logs/view.ready), which the run waits for like the other listeners;
+    ``view_wait_s``: then hold the nodes' start until a Foxglove client has subscribed to
+    the view, at most that long (the run fails after it).
     """
     t0 = time.monotonic()
     notice = notice or (lambda line: print(line, file=sys.stderr, flush=True))
@@ -416,6 +418,10 @@ def launch(case, out, *, mode="lockstep", rtf=None, domain_id=None, env=True,
                   wait_timeout_s=wait_timeout_s)
     if view_port is not None and not 0 <= view_port <= 65535:
         raise UserError(f"--view-port = {view_port} (must be in 0-65535; 0: any free port)")
+    if view_wait_s is not None and not 0 < view_wait_s <= 3600:    # also refuses nan
+        raise UserError(f"--view-wait = {view_wait_s:g} (must be > 0 and at most 3600 s)")
+    if view_wait_s is not None and view_port is None:
+        raise UserError("--view-wait needs the view (view_port)")
     case = Path(case).resolve()
     out = Path(out)
     work = out.with_name(out.name + ".partial")
@@ -476,7 +482,7 @@ def launch(case, out, *, mode="lockstep", rtf=None, domain_id=None, env=True,
                "environment": bool(env), "analysis": bool(analysis),
                "wait_for": [n for n in wait_for if n], "allow_missing": bool(allow_missing),
                "storage": storage, "discovery_range": discovery,
-               "view_port": view_port}
+               "view_port": view_port, "view_wait_s": view_wait_s}
     procs: dict = {}
     died: dict[str, int] = {}
     status, message, code = "complete", None, 0
@@ -515,7 +521,8 @@ def launch(case, out, *, mode="lockstep", rtf=None, domain_id=None, env=True,
         if view_port is not None:
             procs["view"] = _Proc("view", [sys.executable, "-m", "chute_analysis.app.cli", "view",
                                            "--host", "127.0.0.1", "--port", str(view_port),
-                                           "--ready-file", str(logs / "view.ready")],
+                                           "--ready-file", str(logs / "view.ready"),
+                                           "--client-file", str(logs / "view.client")],
                                   penv, logs / "view.log")
             _write_pids(work, procs, server)
             view_ready, by = logs / "view.ready", time.monotonic() + 60.0
@@ -527,6 +534,10 @@ def launch(case, out, *, mode="lockstep", rtf=None, domain_id=None, env=True,
                 lines = (logs / "view.log").read_text(errors="replace").strip().splitlines()
                 raise RuntimeError(lines[-1] if lines else "the view did not start (see "
                                    "logs/view.log)")
+            marks["view_ready"] = time.monotonic()
+            if view_wait_s is not None:
+                _wait_for_client(procs["view"], logs, view_wait_s, stop, notice)
+                marks["view_client"] = time.monotonic()
             wait_nodes.append("chute_view")
         if env:
             fork("environment", {"scenario": str(case), "wait_for_subscribers_s": 30.0,
@@ -683,6 +694,26 @@ def _write_pids(work: Path, procs, server=None) -> None:
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(json.dumps(pids, indent=2))
     os.replace(tmp, path)
+
+
+def _wait_for_client(view, logs: Path, limit_s: float, stop, notice) -> None:
+    """Wait until the view has written logs/view.client (a Foxglove client subscribed),
+    at most ``limit_s``; RuntimeError when none did or the view ended."""
+    port = (logs / "view.ready").read_text().strip()
+    url = f"ws://127.0.0.1:{port}"
+    notice(f"chute launch: waiting up to {limit_s:g} s for a Foxglove client on {url} "
+           f"(Foxglove: Open connection -> Foxglove WebSocket -> {url}); the run starts "
+           "when it subscribes")
+    client, by = logs / "view.client", time.monotonic() + limit_s
+    while not client.exists() and not stop:
+        if not view.alive():
+            raise RuntimeError("the view ended while waiting for a client (see logs/view.log)")
+        if time.monotonic() > by:
+            raise RuntimeError(f"no Foxglove client subscribed to the view on {url} within "
+                               f"{limit_s:g} s (--view-wait)")
+        time.sleep(0.02)
+    if stop:
+        raise _Stopped()
 
 
 def _summary(work: Path, status, message, t0, marks, domain, options, codes) -> dict:

@@ -22,9 +22,11 @@ Channels:
 * ``/chute/view/flight`` (JSON): altitude, descent rate, horizontal speed, riser tension,
   wind speed, as plain numbers for the Plot panel.
 
-Messages are logged at simulation time (their stamps), and the server's time follows it;
-the scene is sent at most 30 times a wall second, and a live view subscribes best effort,
-so a view that cannot keep up with a fast (lockstep) run drops scenes, never slows it.
+Messages are logged at simulation time (their stamps), and the server's time follows it
+(sent at most 30 times a wall second, as the scene is); a live view subscribes best
+effort, so a view that cannot keep up with a fast (lockstep) run drops messages, never
+slows it. Following a graph, it subscribes to and advertises every topic of the contract
+from the start (``chute launch --view-wait`` holds the run until a client subscribes).
 """
 from __future__ import annotations
 
@@ -52,6 +54,10 @@ TRAIL_PERIOD_S = 0.25           # a trail point every quarter second of simulati
 TRAIL_POINTS = 4000             # at most (1000 s of flight)
 WIND_ARROW_S = 2.0              # the wind arrow is the distance the air moves in 2 s
 SCENE_PERIOD_S = 1.0 / 30.0     # scene updates at most 30 a second of wall time
+TIME_PERIOD_S = 1.0 / 30.0      # the server's time is sent at most 30 times a wall second
+GRAPH_LOOK_S = 0.25             # how often a live view looks for new /chute/** topics
+DRAIN_S = 1.0                   # once stopped, it shows what has arrived within this, s
+DRAIN_IDLE_S = 0.05             # ... until nothing has come for this long, s
 
 _FLIGHT_SCHEMA = {
     "type": "object", "title": "chute flight values",
@@ -206,25 +212,26 @@ class LiveView:
     """A Foxglove WebSocket server that shows the ROS messages it is fed (:meth:`feed`)."""
 
     def __init__(self, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT,
-                 name: str = "chute"):
+                 name: str = "chute", on_subscribe=None, topics=()):
+        """``topics``: (name, ROS type) pairs advertised from the start, besides /tf,
+        /tf_static and the derived channels; ``on_subscribe(topic)`` is called (on the
+        server's thread) whenever a client subscribes to a channel."""
         try:
             import foxglove
             from foxglove.channels import SceneUpdateChannel
-            from foxglove.websocket import Capability
+            from foxglove.websocket import Capability, ServerListener
         except ImportError:
             from chute_common.errors import UserError
             raise UserError("chute view needs the foxglove-sdk package: "
                             "pip install 'chute[view]'") from None
         self._foxglove = foxglove
         self.context = foxglove.Context()
-        try:
-            self.server = foxglove.start_server(name=name, host=host, port=port,
-                                                context=self.context,
-                                                capabilities=[Capability.Time])
-        except Exception as exc:          # the SDK raises its own error for a busy port
-            from chute_common.errors import UserError
-            raise UserError(f"chute view: cannot serve on {host}:{port}: {exc}") from None
-        self.host, self.port = host, self.server.port
+
+        class _Listener(ServerListener):      # the SDK calls every one of its methods
+            def on_subscribe(self, client, channel):
+                if on_subscribe is not None:
+                    on_subscribe(channel.topic)
+
         self._channels = {}
         self._scene_channel = SceneUpdateChannel(SCENE_TOPIC, context=self.context)
         self._flight = foxglove.Channel(FLIGHT_TOPIC, schema=_FLIGHT_SCHEMA,
@@ -232,6 +239,19 @@ class LiveView:
         # advertised from the start, so a client (or a layout) finds them before the run
         self._channel(TF_TOPIC, "tf2_msgs/msg/TFMessage")
         self._channel(TF_STATIC_TOPIC, "tf2_msgs/msg/TFMessage")
+        for topic, msgtype in topics:
+            self._channel(topic, msgtype)
+        # the server last: a client that connected while the channels were being made
+        # was told of one and then refused its subscription ("Unknown channel ID")
+        try:
+            self.server = foxglove.start_server(name=name, host=host, port=port,
+                                                context=self.context,
+                                                capabilities=[Capability.Time],
+                                                server_listener=_Listener())
+        except Exception as exc:          # the SDK raises its own error for a busy port
+            from chute_common.errors import UserError
+            raise UserError(f"chute view: cannot serve on {host}:{port}: {exc}") from None
+        self.host, self.port = host, self.server.port
         self._lock = threading.Lock()
         self.scene = None
         self.tracker = None               # frames from /chute/state when no /tf comes
@@ -240,6 +260,8 @@ class LiveView:
         self._wind = np.zeros(3)
         self.fed = 0
         self._last_scene = -math.inf
+        self._last_time = -math.inf
+        self._time_ns = self._time_sent = None
         self.closed = False
 
     @property
@@ -271,7 +293,15 @@ class LiveView:
                 self._derive(topic, msgtype, int(t_ns), data)
             except Exception as exc:          # noqa: BLE001 - a bad message never stops the view
                 print(f"chute view: {topic}: not shown in the scene ({exc})", file=sys.stderr)
-            self.server.broadcast_time(int(t_ns))
+            # the server's time at most every TIME_PERIOD_S of wall time: it goes through
+            # the server's control queue (1024 deep), and a client behind by that many
+            # is disconnected, which a burst of 1,500 broadcasts did at once
+            self._time_ns = int(t_ns)
+            now = time.monotonic()
+            if now - self._last_time >= TIME_PERIOD_S:
+                self._last_time = now
+                self.server.broadcast_time(self._time_ns)
+                self._time_sent = self._time_ns
 
     def _derive(self, topic, msgtype, t_ns, data):
         if topic == "/chute/scenario":
@@ -327,8 +357,18 @@ class LiveView:
                               "wind_speed_mps": float(np.linalg.norm(self._wind))},
                              log_time=t_ns)
 
+    def flush_time(self) -> None:
+        """Send the server's time of the last message fed, if not sent yet."""
+        with self._lock:
+            if not self.closed and self._time_ns is not None \
+                    and self._time_ns != self._time_sent:
+                self.server.broadcast_time(self._time_ns)
+                self._time_sent = self._time_ns
+                self._last_time = time.monotonic()
+
     def close(self) -> None:
         """Stop serving and release the port."""
+        self.flush_time()
         with self._lock:
             if not self.closed:
                 self.closed = True
@@ -354,24 +394,35 @@ def play_bag(view: LiveView, bag, rate: float = 1.0, stop=None, loop: bool = Fal
                     time.sleep(left)
             view.feed(name, topics[name][0], t_ns, data)
             fed += 1
+        view.flush_time()
         if not loop:
             return fed
 
 
-def _graph(view: LiveView, stop) -> int:
+def _graph(view: LiveView, stop, ready=None) -> int:
     """Feed the view from the running graph until ``stop``: every /chute/** topic (and
-    /diagnostics, /tf, /tf_static when someone publishes them), raw, at its stamp."""
+    /diagnostics, /clock), raw, at its stamp. ``ready()`` is called once the node has
+    subscribed to every topic of the contract (docs/interfaces.md)."""
     import rclpy
+    from rclpy.executors import SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
 
     from chute_common.ros import message_class, qos_profile
+    from chute_sim.topics import TOPICS
     rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node("chute_view")
+    # one executor for the whole run, and the graph looked at a few times a second: the
+    # view took one message per pass, each pass asking the graph for its topics too, and
+    # a client saw a 6-s lockstep run's first state alone
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
     subs = {}
     clock = [0]
+    handled = [0]
 
     def handler(topic, msgtype):
         def on_message(data):
+            handled[0] += 1
             t_ns = clock[0]
             if topic == "/clock":
                 msg = M.deserialize(data, msgtype)
@@ -385,31 +436,59 @@ def _graph(view: LiveView, stop) -> int:
             view.feed(topic, msgtype, t_ns, data)
         return on_message
 
+    def subscribe(name, msgtype):
+        if name in subs or msgtype.count("/") != 2:
+            return
+        if not (name.startswith("/chute/") or name in ("/clock", "/diagnostics")):
+            return
+        try:
+            cls = message_class(msgtype)
+        except (ImportError, AttributeError):
+            return
+        # best effort: a view that falls behind drops messages, never holds the run back
+        # (the run's writers are reliable and keep all)
+        kind = ("transient_local" if name in ("/chute/scenario", "/chute/events")
+                else "best_effort")
+        subs[name] = node.create_subscription(cls, name, handler(name, msgtype),
+                                              qos_profile(kind, depth=100), raw=True)
+
     try:
+        # the contract's topics from the start: a dynamics that waits for this node
+        # (chute launch --view) then finds it on every topic it publishes, and the view
+        # shows a fast lockstep run from its first step: subscribed as discovery named
+        # each topic, the view took 0.5 s for them, and a 6-s lockstep run lasts 0.2 s
+        for topic in TOPICS.values():
+            subscribe(topic.name, topic.msgtype)
+        if ready is not None:
+            ready()
+        next_look = 0.0
         while not stop():
-            for name, types in node.get_topic_names_and_types():
-                if name in subs or not types:
-                    continue
-                if not (name.startswith("/chute/") or name in ("/clock", "/diagnostics")):
-                    continue
-                msgtype = types[0]
-                if msgtype.count("/") != 2:
-                    continue
-                try:
-                    cls = message_class(msgtype)
-                except (ImportError, AttributeError):
-                    continue
-                # best effort: a view that falls behind drops messages, never holds the
-                # run back (the run's writers are reliable and keep all)
-                kind = ("transient_local" if name in ("/chute/scenario", "/chute/events")
-                        else "best_effort")
-                subs[name] = node.create_subscription(cls, name, handler(name, msgtype),
-                                                      qos_profile(kind, depth=100), raw=True)
-            rclpy.spin_once(node, timeout_sec=0.05)
+            now = time.monotonic()
+            if now >= next_look:           # other /chute/** topics: a few times a second
+                next_look = now + GRAPH_LOOK_S
+                for name, types in node.get_topic_names_and_types():
+                    if types:
+                        subscribe(name, types[0])
+            executor.spin_once(timeout_sec=0.05)
+        # stopped (the run has ended): show what has arrived, within DRAIN_S
+        by = time.monotonic() + DRAIN_S
+        while time.monotonic() < by:
+            before = handled[0]
+            executor.spin_once(timeout_sec=DRAIN_IDLE_S)
+            if handled[0] == before:
+                break
+        view.flush_time()
     finally:
+        executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
     return view.fed
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
+    tmp.replace(path)
 
 
 def main(args) -> int:
@@ -417,6 +496,7 @@ def main(args) -> int:
     import signal
 
     from chute_common.errors import UserError
+    from chute_sim.topics import TOPICS
     if args.rate < 0:
         raise UserError(f"--rate = {args.rate} (must be >= 0; 0: as fast as possible)")
     if not 0 <= args.port <= 65535:
@@ -429,19 +509,36 @@ def main(args) -> int:
     stopped = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stopped.set())
-    view = LiveView(args.host, args.port)
+    client_file = Path(args.client_file) if args.client_file else None
+
+    def first_subscribe(topic):
+        if client_file is not None and not client_file.exists():
+            _write_atomic(client_file, f"{topic}\n")
+
+    # following a graph: the contract's topics are advertised from the start, so a
+    # client's layout subscribes to them on connecting (chute launch --view-wait), not
+    # once the run is under way
+    topics = () if bag is not None else [
+        (t.name, t.msgtype) for t in TOPICS.values()
+        if t.name.startswith("/chute/") or t.name in ("/clock", "/diagnostics")]
+    view = LiveView(args.host, args.port, on_subscribe=first_subscribe, topics=topics)
     print(f"chute view: serving on {view.url} (Foxglove: Open connection -> Foxglove "
           f"WebSocket -> {view.url})", file=sys.stderr, flush=True)
-    if args.ready_file:
-        Path(args.ready_file).write_text(f"{view.port}\n")
+
+    def ready():
+        if args.ready_file:
+            _write_atomic(Path(args.ready_file), f"{view.port}\n")
+
     try:
         if bag is not None:
+            ready()
             n = play_bag(view, bag, args.rate, stopped.is_set, args.loop)
             print(f"chute view: played {n} messages from {bag}", file=sys.stderr)
             if args.hold:
                 stopped.wait()
         else:
-            _graph(view, stopped.is_set)
+            n = _graph(view, stopped.is_set, ready)
+            print(f"chute view: showed {n} messages from the graph", file=sys.stderr)
     finally:
         view.close()
     return 0                    # stopped on request (Ctrl-C, the launcher): a normal end
