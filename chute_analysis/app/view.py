@@ -399,16 +399,27 @@ def play_bag(view: LiveView, bag, rate: float = 1.0, stop=None, loop: bool = Fal
             return fed
 
 
-def _graph(view: LiveView, stop, ready=None) -> int:
+def _followed(name: str) -> bool:
+    """A graph topic the live view shows: /chute/**, /clock, /diagnostics."""
+    return name.startswith("/chute/") or name in ("/clock", "/diagnostics")
+
+
+def _contract_topics() -> list:
+    """(name, ROS type) of every topic of the contract (docs/interfaces.md) a live view
+    follows."""
+    from chute_sim.topics import TOPICS
+    return [(t.name, t.msgtype) for t in TOPICS.values() if _followed(t.name)]
+
+
+def _graph(view: LiveView, stop, ready=None, topics=()) -> int:
     """Feed the view from the running graph until ``stop``: every /chute/** topic (and
     /diagnostics, /clock), raw, at its stamp. ``ready()`` is called once the node has
-    subscribed to every topic of the contract (docs/interfaces.md)."""
+    subscribed to ``topics`` ((name, ROS type) pairs), before any discovery."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
 
     from chute_common.ros import message_class, qos_profile
-    from chute_sim.topics import TOPICS
     rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node("chute_view")
     # one executor for the whole run, and the graph looked at a few times a second: the
@@ -437,9 +448,7 @@ def _graph(view: LiveView, stop, ready=None) -> int:
         return on_message
 
     def subscribe(name, msgtype):
-        if name in subs or msgtype.count("/") != 2:
-            return
-        if not (name.startswith("/chute/") or name in ("/clock", "/diagnostics")):
+        if name in subs or msgtype.count("/") != 2 or not _followed(name):
             return
         try:
             cls = message_class(msgtype)
@@ -456,9 +465,9 @@ def _graph(view: LiveView, stop, ready=None) -> int:
         # the contract's topics from the start: a dynamics that waits for this node
         # (chute launch --view) then finds it on every topic it publishes, and the view
         # shows a fast lockstep run from its first step: subscribed as discovery named
-        # each topic, the view took 0.5 s for them, and a 6-s lockstep run lasts 0.2 s
-        for topic in TOPICS.values():
-            subscribe(topic.name, topic.msgtype)
+        # each topic, the view took 0.5 s for them, and a 6-s lockstep run lasts 0.15 s
+        for name, msgtype in topics:
+            subscribe(name, msgtype)
         if ready is not None:
             ready()
         next_look = 0.0
@@ -496,7 +505,6 @@ def main(args) -> int:
     import signal
 
     from chute_common.errors import UserError
-    from chute_sim.topics import TOPICS
     if args.rate < 0:
         raise UserError(f"--rate = {args.rate} (must be >= 0; 0: as fast as possible)")
     if not 0 <= args.port <= 65535:
@@ -518,9 +526,7 @@ def main(args) -> int:
     # following a graph: the contract's topics are advertised from the start, so a
     # client's layout subscribes to them on connecting (chute launch --view-wait), not
     # once the run is under way
-    topics = () if bag is not None else [
-        (t.name, t.msgtype) for t in TOPICS.values()
-        if t.name.startswith("/chute/") or t.name in ("/clock", "/diagnostics")]
+    topics = () if bag is not None else _contract_topics()
     view = LiveView(args.host, args.port, on_subscribe=first_subscribe, topics=topics)
     print(f"chute view: serving on {view.url} (Foxglove: Open connection -> Foxglove "
           f"WebSocket -> {view.url})", file=sys.stderr, flush=True)
@@ -537,7 +543,7 @@ def main(args) -> int:
             if args.hold:
                 stopped.wait()
         else:
-            n = _graph(view, stopped.is_set, ready)
+            n = _graph(view, stopped.is_set, ready, topics)
             print(f"chute view: showed {n} messages from the graph", file=sys.stderr)
     finally:
         view.close()
