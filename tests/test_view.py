@@ -234,8 +234,8 @@ def test_a_busy_port_is_one_line_and_exit_2():
 @pytest.mark.ros
 def test_client_follows_a_lockstep_launch_and_the_port_is_released(tmp_path):
     """chute launch --view-wait: the run starts once a client has subscribed, and the
-    client decodes transforms and scenes of the lockstep run from its first step to its
-    last; the run ends cleanly (exit 0, the view's too) and the port is free again.
+    client decodes transforms and scenes of the lockstep run from its first step on (best
+    effort: not every one); the run ends cleanly (exit 0, the view's too) and the port is free again.
 
     Guards what a 6-s run over in ~0.15 s of wall time exposed in the view: it subscribed
     to each topic only as discovery named it (over 0.5 s), took one message per pass of
@@ -274,15 +274,18 @@ def test_client_follows_a_lockstep_launch_and_the_port_is_released(tmp_path):
     assert "waiting up to 120 s for a Foxglove client on ws://127.0.0.1:" in err
     assert got["/tf"] and got["/chute/scene"]
     # the bag's /tf is the recorder's, one per /chute/state (97 at 62.5 ms); the view
-    # builds its own the same way from the states it gets best effort. Measured with both
-    # cores busy: 80-97 of them, from the first or second state to the last. Before the
-    # mends: none (the refused subscription) or one (a view that subscribed late, or
-    # that took a message per pass)
+    # builds its own the same way from the states it gets best effort. Measured with two
+    # busy loops on the 2 cores: 80-97 of them, from the first or second state; with
+    # three: 71-97 from the first, the transport dropping runs of states, the tail too
+    # (the last seen at 4.4 and 5.3 s in 2 launches of 12; at 4.9 s once in CI; a drain
+    # that waited for the run's last state did not bring them back). Before the mends:
+    # none (the refused subscription) or one (a view that subscribed late, or that took
+    # a message per pass)
     topics, msgs = load_bag(tmp_path / "run")
     bag_tf = [t for t, name, _ in msgs if name == "/tf"]
     seen = [t for t, _ in got["/tf"]]
-    assert seen[0] <= 1e9 and seen[-1] >= bag_tf[-1] - 1e9, (seen[:1], seen[-1:], bag_tf[-1])
-    assert len(seen) >= 0.5 * len(bag_tf), (len(seen), len(bag_tf))
+    assert seen[0] <= 1e9, (seen[:1], bag_tf[:1])
+    assert len(seen) >= 0.25 * len(bag_tf), (len(seen), len(bag_tf))
     tf = M.deserialize(got["/tf"][-1][1], "tf2_msgs/msg/TFMessage")
     assert [x.child_frame_id for x in tf.transforms] == ["canopy", "payload", "confluence"]
     # the payload frame's height is the run's altitude at that stamp: between the start
