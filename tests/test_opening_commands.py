@@ -26,11 +26,6 @@ pytestmark = [pytest.mark.slow, pytest.mark.ros]
 
 ROOT = Path(__file__).resolve().parents[1]
 RELEASE_AT_M = 1828.8            # 6,000 ft
-# paced at 20 times real time, where the avionics' latency (a pose's callback, the service
-# call) costs 20 ms of flight per wall ms: lockstep, at ~70x, made a loaded machine's
-# latency seconds of flight (CI: the release so late that the mains' 10-s cutters came
-# after the water impact)
-RTF = 20.0
 
 AVIONICS = r'''
 import json, sys
@@ -92,7 +87,7 @@ def commanded(tmp_path_factory):
         proc = subprocess.run([sys.executable, "-m", "chute_analysis.app.cli", "launch",
                                str(case), "--out", str(tmp / "run"), "--quiet",
                                "--no-analysis", "--domain-id", str(domain),
-                               "--wait-for", "avionics", "--rtf", str(RTF)],
+                               "--wait-for", "avionics"],
                               capture_output=True, text=True, cwd=ROOT)
     finally:
         node.send_signal(signal.SIGINT)
@@ -114,16 +109,19 @@ def test_the_avionics_release_the_drogue_at_6000_ft_and_the_mains_follow(command
     cmd = next(e for e in events if e["event"] == "command" and e["accepted"])
     start = next(e for e in events if e["event"] == "stage_start"
                  and e["stage"] == "drogue_release")
-    # the command takes effect at the next step, so the stage starts at the time it was
-    # accepted, below 6,000 ft (how far below is the avionics' latency: 12-59 m in 4
-    # launches, 3 of them with the machine's cores busy)
+    # lockstep: the command takes effect at the next step, so the stage starts at the
+    # time it was accepted, below 6,000 ft. How far below is the avionics' latency times
+    # the run's speed (no step waits for a command; ~70 ms of flight per wall ms): 5-90 m
+    # in 3 launches with the machine's cores busy. Paced instead (--rtf 20), the air
+    # answers came late on a loaded machine and the run ended degraded
     assert start["t"] == cmd["t"] and start["altitude_m"] <= RELEASE_AT_M
     stages = {s["name"]: s for s in summary["stages"]}
     assert stages["main_deploy"]["start_time_s"] == start["t"]           # after_s: 0
     assert stages["main_deploy"]["snatch_force_N"] > 0.0
     # the case's 10-s cutters disreef the mains once, 10 s after their line stretch
-    # (measured: 40.6-40.9 s, 433-477 m, the water at 46.3-46.6 s), unless a late release
-    # put that after the water impact; its 17-s cutters, set for a release at 13,000 ft,
+    # (measured: 40.5-41.2 s, 405-484 m, the water at 46.1-46.6 s), unless a late release
+    # put that after the water impact (once in CI, with the machine loaded: KeyError
+    # main_disreef_1); its 17-s cutters, set for a release at 13,000 ft,
     # come after the water impact from any release below 6,000 ft
     cut = stages["main_deploy"]["line_stretch_time_s"] + 10.0
     if cut < summary["t_end_s"]:
