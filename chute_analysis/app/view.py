@@ -297,11 +297,8 @@ class LiveView:
             # the server's control queue (1024 deep), and a client behind by that many
             # is disconnected, which a burst of 1,500 broadcasts did at once
             self._time_ns = int(t_ns)
-            now = time.monotonic()
-            if now - self._last_time >= TIME_PERIOD_S:
-                self._last_time = now
-                self.server.broadcast_time(self._time_ns)
-                self._time_sent = self._time_ns
+            if time.monotonic() - self._last_time >= TIME_PERIOD_S:
+                self._send_time()
 
     def _derive(self, topic, msgtype, t_ns, data):
         if topic == "/chute/scenario":
@@ -357,14 +354,17 @@ class LiveView:
                               "wind_speed_mps": float(np.linalg.norm(self._wind))},
                              log_time=t_ns)
 
+    def _send_time(self) -> None:
+        self.server.broadcast_time(self._time_ns)
+        self._time_sent = self._time_ns
+        self._last_time = time.monotonic()
+
     def flush_time(self) -> None:
         """Send the server's time of the last message fed, if not sent yet."""
         with self._lock:
             if not self.closed and self._time_ns is not None \
                     and self._time_ns != self._time_sent:
-                self.server.broadcast_time(self._time_ns)
-                self._time_sent = self._time_ns
-                self._last_time = time.monotonic()
+                self._send_time()
 
     def close(self) -> None:
         """Stop serving and release the port."""
@@ -486,7 +486,6 @@ def _graph(view: LiveView, stop, ready=None, topics=()) -> int:
             executor.spin_once(timeout_sec=DRAIN_IDLE_S)
             if handled[0] == before:
                 break
-        view.flush_time()
     finally:
         executor.shutdown()
         node.destroy_node()
